@@ -1,0 +1,46 @@
+# Thin wrapper over CMake. `make demo` and `make test` work on a fresh Debian 12 machine: they
+# install the missing Debian packages first (as root, or through sudo).
+
+BUILD_DIR ?= build
+JOBS ?= $(shell nproc)
+# Debian packages the build needs; `make deps` installs whichever are missing.
+DEB_PACKAGES := build-essential cmake pkg-config git \
+  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev \
+  libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+# CI builds with -Werror.
+CMAKE_ARGS ?= $(if $(filter true,$(CI)),-DLONGMAP_WERROR=ON,)
+
+.PHONY: deps configure build test demo clean
+
+deps:
+	@missing=""; \
+	for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps: installing$$missing"; \
+	  if [ "$$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi; \
+	  $$sudo apt-get update && \
+	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y --no-install-recommends $$missing; \
+	fi
+
+configure:
+	cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS)
+
+build: configure
+	cmake --build $(BUILD_DIR) -j$(JOBS)
+
+test: deps
+	$(MAKE) build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
+
+demo: deps
+	$(MAKE) build
+	@echo "make demo will: simulate a 4-session city (one session 'months later'), ingest three"
+	@echo "sessions, build and summarize a multi-session map, then replay the fourth session through"
+	@echo "longmapd and report localized fraction, false positives, ATE and latency."
+	@echo "Not available yet: the simulator ([sim]) and the pipeline behind it are not built." >&2
+	@exit 1
+
+clean:
+	rm -rf $(BUILD_DIR)

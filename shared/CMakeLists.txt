@@ -1,0 +1,3 @@
+# Libraries shared by longmapd and the longmap toolkit, in dependency order (DESIGN.md):
+# core <- sensors <- io, sim, features <- vio, map <- loc <- eval.
+add_subdirectory(core)

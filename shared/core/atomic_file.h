@@ -1,0 +1,51 @@
+#pragma once
+
+// Files are written so that a crash at any moment leaves the old file or the new one, never a mix:
+// write to a temporary file in the same directory, fsync it, rename it over the target, fsync the
+// directory (rename is atomic within a file system; the directory fsync makes it durable).
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+#include "shared/core/status.h"
+
+namespace longmap::core {
+
+class AtomicFileWriter {
+ public:
+  // Creates "<path>.tmp.<pid>.<n>" beside `path`.
+  static Expected<AtomicFileWriter> Open(const std::string& path);
+  AtomicFileWriter(AtomicFileWriter&& other) noexcept;
+  AtomicFileWriter& operator=(AtomicFileWriter&&) = delete;
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  // Removes the temporary file unless Commit() succeeded: an abandoned write changes nothing.
+  ~AtomicFileWriter();
+
+  Status Write(const void* data, size_t size);
+  Status Write(std::string_view bytes) { return Write(bytes.data(), bytes.size()); }
+  // fsync, rename over the target, fsync the directory.
+  Status Commit();
+
+  const std::string& path() const { return path_; }
+  const std::string& temp_path() const { return temp_path_; }
+
+ private:
+  AtomicFileWriter(std::string path, std::string temp_path, int fd)
+      : path_(std::move(path)), temp_path_(std::move(temp_path)), fd_(fd) {}
+  void Abandon();
+
+  std::string path_;
+  std::string temp_path_;
+  int fd_ = -1;
+  bool committed_ = false;
+};
+
+// The whole of `contents` into `path`, atomically.
+Status WriteFileAtomically(const std::string& path, std::string_view contents);
+// Makes a rename or a creation inside `dir` durable.
+Status FsyncDirectory(const std::string& dir);
+// The whole file, or an error naming it.
+Expected<std::string> ReadFileToString(const std::string& path);
+
+}  // namespace longmap::core

@@ -1,0 +1,1 @@
+# Benchmarks print JSON; they are built, never run by ctest.

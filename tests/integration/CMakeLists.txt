@@ -1,0 +1,1 @@
+# Integration tests (pipelines end to end) are added with the pipelines.
