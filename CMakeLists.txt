@@ -66,7 +66,8 @@ function(longmap_add_library name)
 endfunction()
 
 add_subdirectory(shared)
-#TMP add_subdirectory(mapper)
+add_subdirectory(drivers)
+add_subdirectory(mapper)
 
 if(LONGMAP_BUILD_TESTS OR LONGMAP_BUILD_BENCHMARKS)
   enable_testing()

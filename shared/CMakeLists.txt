@@ -1,3 +1,7 @@
 # Libraries shared by longmapd and the longmap toolkit, in dependency order (DESIGN.md):
 # core <- sensors <- io, sim, features <- vio, map <- loc <- eval.
 add_subdirectory(core)
+add_subdirectory(sensors)
+add_subdirectory(io)
+add_subdirectory(map)
+add_subdirectory(eval)

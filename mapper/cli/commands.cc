@@ -2,12 +2,8 @@
 
 namespace longmap::cli {
 
-int RunEvalTraj(int argc, char** argv);
-
 const std::vector<Command>& Commands() {
-  static const std::vector<Command> commands = {
-      {"eval-traj", "align an estimated trajectory to ground truth; ATE and RPE", RunEvalTraj},
-  };
+  static const std::vector<Command> commands = {};
   return commands;
 }
 
