@@ -11,11 +11,16 @@
 // Pixel convention: the centre of the top-left pixel is (0, 0) (OpenCV, Kalibr).
 
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "shared/core/status.h"
+#include "shared/sensors/fov.h"
+#include "shared/sensors/pinhole_equidistant.h"
+#include "shared/sensors/pinhole_radtan.h"
 
 namespace longmap::sensors {
 
@@ -25,6 +30,8 @@ enum class CameraModelType { kPinholeRadtan, kPinholeEquidistant, kFov };
 const char* CameraModelName(CameraModelType type);
 core::Expected<CameraModelType> CameraModelFromName(const std::string& name);
 int NumCameraParams(CameraModelType type);
+// The name of parameter `index` of a model ("fx", "k1", "w", ...), as used in error messages.
+const char* CameraParamName(CameraModelType type, int index);
 
 using ProjectionJacobianPoint = Eigen::Matrix<double, 2, 3>;
 using ProjectionJacobianParams = Eigen::Matrix<double, 2, Eigen::Dynamic>;
@@ -32,7 +39,9 @@ using ProjectionJacobianParams = Eigen::Matrix<double, 2, Eigen::Dynamic>;
 class Camera {
  public:
   // Validates the parameter count, positive focal lengths and image size, a principal point
-  // inside the image, and a finite, usable distortion.
+  // inside the image, and a finite, usable distortion: all parameters finite, w in (0, pi) for
+  // fov, and a distortion that can be inverted at every corner pixel of the image (so that
+  // Unproject succeeds on the whole image and the lens model does not fold back inside it).
   static core::Expected<Camera> Create(CameraModelType type, int width, int height,
                                        std::vector<double> params);
 
@@ -57,19 +66,30 @@ class Camera {
   // inverted. Project(Unproject(uv)) == uv to 1e-6 px over the whole image for valid models.
   bool Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_C) const;
 
+  // The image is the union of its pixels' squares, [-0.5, width - 0.5) x [-0.5, height - 0.5)
+  // in the pixel-centre convention above; margin_px shrinks it on every side.
   bool IsInImage(const Eigen::Vector2d& uv, double margin_px = 0.0) const;
 
   // Mean focal length (px), e.g. to turn a pixel threshold into an angle.
   double MeanFocalLength() const { return 0.5 * (fx() + fy()); }
 
  private:
-  Camera(CameraModelType type, int width, int height, std::vector<double> params)
-      : type_(type), width_(width), height_(height), params_(std::move(params)) {}
+  // The model's formulas with their precomputed domain; built once from params_, which it
+  // duplicates (Camera is immutable, so the two never diverge).
+  using Model = std::variant<PinholeRadtanModel, PinholeEquidistantModel, FovModel>;
+
+  Camera(CameraModelType type, int width, int height, std::vector<double> params, Model model)
+      : type_(type),
+        width_(width),
+        height_(height),
+        params_(std::move(params)),
+        model_(std::move(model)) {}
 
   CameraModelType type_;
   int width_;
   int height_;
   std::vector<double> params_;
+  Model model_;
 };
 
 }  // namespace longmap::sensors

@@ -4,6 +4,8 @@
 // a white-noise sample at rate f has standard deviation density * sqrt(f); a bias random walk adds
 // N(0, (random_walk^2) * dt) per step of dt seconds.
 
+#include <string>
+
 #include <Eigen/Core>
 
 #include "shared/core/status.h"
@@ -35,5 +37,24 @@ struct ImuCalibration {
 
   core::Status Validate() const;
 };
+
+// Discrete-time noise from the continuous-time densities above. A white-noise density sigma_c
+// (unit/sqrt(Hz)) sampled at f Hz averages the continuous noise over dt = 1/f, giving
+//   sigma_d = sigma_c / sqrt(dt) = sigma_c * sqrt(f)      (unit)
+// while a random walk driven by white noise of density sigma_b moves over dt by
+//   sigma_step = sigma_b * sqrt(dt)                        (unit of the bias)
+// so its variance after T seconds is sigma_b^2 * T whatever the rate (Kalibr's IMU noise model,
+// Trawny and Roumeliotis 2005). Both need density >= 0 and rate/dt > 0: LONGMAP_CHECKed.
+double WhiteNoiseSigma(double noise_density, double rate_hz);
+double RandomWalkStepSigma(double random_walk, double dt_s);
+
+// The four discrete sigmas of one IMU sample step at rate_hz (dt = 1 / rate_hz).
+struct ImuDiscreteNoise {
+  double accel_sigma_mps2 = 0.0;            // white noise of one accelerometer sample
+  double gyro_sigma_radps = 0.0;            // white noise of one gyroscope sample
+  double accel_bias_step_sigma_mps2 = 0.0;  // accelerometer bias change per sample
+  double gyro_bias_step_sigma_radps = 0.0;  // gyroscope bias change per sample
+};
+ImuDiscreteNoise DiscretizeImuNoise(const ImuNoise& noise, double rate_hz);
 
 }  // namespace longmap::sensors
