@@ -4,11 +4,17 @@
 //   TUM     "t tx ty tz qx qy qz qw" a line, t in seconds, '#' comments
 //   KITTI   12 numbers a line (row-major 3x4 [R|t]), no timestamps: poses by index
 //   EuRoC   state_groundtruth_estimate0/data.csv: "#timestamp [ns], p_RS_R_x [m], ..., q_RS_w,
-//           q_RS_x, q_RS_y, q_RS_z, v_RS_R_x..., b_w..., b_a..." (quaternion w first)
+//           q_RS_x, q_RS_y, q_RS_z, v_RS_R_x..., b_w..., b_a..." (quaternion w first), 17 fields;
+//           the 8-field pose-only form "timestamp, p_x, p_y, p_z, q_w, q_x, q_y, q_z" too.
 // Readers reject malformed lines with "file:line: ..." and never return a partial trajectory.
+// Every format skips blank lines and lines starting with '#'. A quaternion must have norm 1 within
+// kQuaternionNormTolerance and a KITTI rotation block must be a rotation within
+// kRotationTolerance (it is then projected onto SO(3)): anything further off is a broken file, not
+// rounding.
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -20,6 +26,11 @@
 namespace longmap::io {
 
 enum class TrajectoryFormat { kTum, kKitti, kEuroc };
+
+// | |q| - 1 | allowed on read; a file printed with 4 decimals is off by < 1e-4.
+constexpr double kQuaternionNormTolerance = 1e-2;
+// Frobenius norm of R^T R - I allowed for a KITTI rotation block, and det(R) must be positive.
+constexpr double kRotationTolerance = 1e-2;
 
 struct StampedPose {
   core::TimeNs t_ns = 0;  // KITTI: the line index (poses associate by index)
@@ -38,12 +49,27 @@ struct Trajectory {
 // "tum", "kitti", "euroc".
 const char* TrajectoryFormatName(TrajectoryFormat format);
 core::Expected<TrajectoryFormat> TrajectoryFormatFromName(const std::string& name);
-// Guesses from the content: 12 numbers a line -> KITTI, comma separated -> EuRoC, 8 -> TUM.
+// Guesses from the first data line: comma separated -> EuRoC, 12 numbers -> KITTI, 8 -> TUM.
 core::Expected<TrajectoryFormat> DetectTrajectoryFormat(const std::string& path);
+// The same on text already in memory; `path` only names it in messages.
+core::Expected<TrajectoryFormat> DetectTrajectoryFormatFromText(std::string_view text,
+                                                                const std::string& path);
 
+// A file with no pose is an error ("file: no poses"): evaluating nothing is always a mistake.
 core::Expected<Trajectory> ReadTrajectory(const std::string& path, TrajectoryFormat format);
-// Writes atomically (core/atomic_file.h); TUM with 9 significant decimals, time in seconds.
+// Detects the format from the content, then reads it.
+core::Expected<Trajectory> ReadTrajectoryDetectingFormat(const std::string& path);
+// Parses `text` (the contents of `path`, which only names it in messages).
+core::Expected<Trajectory> ParseTrajectory(std::string_view text, const std::string& path,
+                                           TrajectoryFormat format);
+
+// Writes atomically (core/atomic_file.h). Times are exact: TUM seconds with 9 decimals, EuRoC
+// integer ns; other numbers in the shortest form that reads back to the same double. EuRoC is
+// written with 17 fields when every pose has velocity and biases, else in the 8-field form. KITTI
+// drops the timestamps.
 core::Status WriteTrajectory(const std::string& path, const Trajectory& trajectory,
                              TrajectoryFormat format);
+// The text WriteTrajectory writes.
+std::string FormatTrajectory(const Trajectory& trajectory, TrajectoryFormat format);
 
 }  // namespace longmap::io
