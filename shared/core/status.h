@@ -82,7 +82,9 @@ class [[nodiscard]] Expected {
     LONGMAP_CHECK(ok(), "value() of a failed Expected: " + status().ToString());
     return std::get<T>(data_);
   }
-  T&& value() && {
+  // By value, not T&&: `for (auto& x : Load().value())` would otherwise iterate a destroyed
+  // temporary (range-for extends the lifetime of a prvalue, not of a reference into one).
+  T value() && {
     LONGMAP_CHECK(ok(), "value() of a failed Expected: " + status().ToString());
     return std::get<T>(std::move(data_));
   }

@@ -1,1 +1,16 @@
 # Benchmarks print JSON; they are built, never run by ctest.
+if(NOT TARGET longmap_synthetic_map)  # defined by tests/unit/map when tests are built
+  add_library(longmap_synthetic_map ${PROJECT_SOURCE_DIR}/tests/unit/map/synthetic_map.cc)
+  target_include_directories(longmap_synthetic_map PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(longmap_synthetic_map PUBLIC longmap::map longmap_build_options)
+endif()
+
+# Map save/load at the paper's scale: map_storage_bench [--scale S] [--dir DIR].
+add_executable(map_storage_bench map_storage_bench.cc)
+target_link_libraries(map_storage_bench PRIVATE longmap_synthetic_map nlohmann_json::nlohmann_json)
+
+# Visual front end per 752x480 stereo frame (one thread): features_bench --benchmark_format=json.
+find_package(benchmark REQUIRED)
+add_executable(features_bench features_bench.cc
+               ${PROJECT_SOURCE_DIR}/tests/unit/features/textured_scene.cc)
+target_link_libraries(features_bench PRIVATE longmap::features opencv_imgproc benchmark::benchmark)

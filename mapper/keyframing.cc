@@ -1,0 +1,184 @@
+#include "mapper/keyframing.h"
+
+#include <cmath>
+#include <optional>
+#include <unordered_set>
+
+namespace longmap::mapper {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+bool HasLoopClosure(const map::Map& map, const map::VertexId& id) {
+  for (const map::EdgeId& e : map.VertexEdges(id)) {
+    if (map.edge(e).type() == map::EdgeType::kLoopClosure) return true;
+  }
+  return false;
+}
+
+// Merges the vertices strictly between keyframes `a` and `b` (consecutive keyframes of one
+// mission) into `a`.
+core::Status MergeRun(map::Map* map, const map::VertexId& a, const map::VertexId& b,
+                      KeyframingResult* result) {
+  std::vector<map::VertexId> chain = {a};
+  while (chain.back() != b) chain.push_back(map->NextVertex(chain.back()));
+  if (chain.size() == 2) return core::Status::Ok();
+
+  // IMU: concatenate if every link has an IMU edge.
+  std::vector<map::EdgeId> imu_ids;
+  std::vector<map::EdgeId> rel_ids;
+  for (size_t i = 0; i + 1 < chain.size(); ++i) {
+    imu_ids.push_back(map->FindEdge(chain[i], chain[i + 1], map::EdgeType::kImu));
+    rel_ids.push_back(map->FindEdge(chain[i], chain[i + 1], map::EdgeType::kRelativePose));
+  }
+  auto all_valid = [](const std::vector<map::EdgeId>& ids) {
+    for (const map::EdgeId& id : ids) {
+      if (!id.valid()) return false;
+    }
+    return true;
+  };
+  std::optional<map::Edge> merged_imu;
+  if (all_valid(imu_ids)) {
+    map::ImuEdge imu;
+    for (const map::EdgeId& id : imu_ids) {
+      for (const sensors::ImuSample& s : std::get<map::ImuEdge>(map->edge(id).data).samples) {
+        // Consecutive edges may share their boundary sample; keep it once.
+        if (!imu.samples.empty() && s.t_ns <= imu.samples.back().t_ns) continue;
+        imu.samples.push_back(s);
+      }
+    }
+    // The merged edge reuses the first link's id: unique, and no generator needed.
+    merged_imu = map::Edge{imu_ids.front(), a, b, std::move(imu)};
+    result->imu_edges_merged += static_cast<int64_t>(imu_ids.size());
+  }
+  std::optional<map::Edge> merged_rel;
+  if (all_valid(rel_ids)) {
+    map::RelativePoseEdge total = std::get<map::RelativePoseEdge>(map->edge(rel_ids.front()).data);
+    for (size_t i = 1; i < rel_ids.size(); ++i) {
+      const auto& next = std::get<map::RelativePoseEdge>(map->edge(rel_ids[i]).data);
+      const core::Matrix6d Ad = next.T_A_B.Inverse().Adjoint();
+      total.covariance = Ad * total.covariance * Ad.transpose() + next.covariance;
+      total.T_A_B = total.T_A_B * next.T_A_B;
+    }
+    merged_rel = map::Edge{rel_ids.front(), a, b, total};
+    result->relative_pose_edges_merged += static_cast<int64_t>(rel_ids.size());
+  } else {
+    for (const map::EdgeId& id : rel_ids) result->relative_pose_edges_dropped += id.valid() ? 1 : 0;
+  }
+
+  // Removing a vertex removes its edges (the links just merged, and any loop closure when those
+  // vertices are not kept) and its observations.
+  for (size_t i = 1; i + 1 < chain.size(); ++i) {
+    for (const map::VisualFrame& f : map->vertex(chain[i]).frames) {
+      for (const map::LandmarkId& l : f.landmark_ids) result->observations_removed += l.valid() ? 1 : 0;
+    }
+    for (const map::EdgeId& e : map->VertexEdges(chain[i])) {
+      result->loop_closure_edges_removed += map->edge(e).type() == map::EdgeType::kLoopClosure ? 1 : 0;
+    }
+    LONGMAP_RETURN_IF_ERROR(map->RemoveVertex(chain[i]));
+  }
+  if (merged_imu) LONGMAP_RETURN_IF_ERROR(map->AddEdge(std::move(*merged_imu)));
+  if (merged_rel) LONGMAP_RETURN_IF_ERROR(map->AddEdge(std::move(*merged_rel)));
+  return core::Status::Ok();
+}
+
+}  // namespace
+
+core::Status KeyframingOptions::Validate() const {
+  if (!(kf_distance_m > 0.0) || !std::isfinite(kf_distance_m)) {
+    return core::InvalidArgument("kf_distance_m: expected > 0, got " + std::to_string(kf_distance_m));
+  }
+  if (!(kf_rotation_deg > 0.0) || !std::isfinite(kf_rotation_deg)) {
+    return core::InvalidArgument("kf_rotation_deg: expected > 0, got " + std::to_string(kf_rotation_deg));
+  }
+  if (kf_every_nth < 1) {
+    return core::InvalidArgument("kf_every_nth: expected >= 1, got " + std::to_string(kf_every_nth));
+  }
+  if (kf_min_shared_landmarks < 0) {
+    return core::InvalidArgument("kf_min_shared_landmarks: expected >= 0, got " +
+                                 std::to_string(kf_min_shared_landmarks));
+  }
+  return core::Status::Ok();
+}
+
+const char* KeyframeReasonName(KeyframeReason reason) {
+  switch (reason) {
+    case KeyframeReason::kFirst: return "first";
+    case KeyframeReason::kEveryNth: return "every_nth";
+    case KeyframeReason::kFewSharedLandmarks: return "few_shared_landmarks";
+    case KeyframeReason::kDistance: return "distance";
+    case KeyframeReason::kRotation: return "rotation";
+    case KeyframeReason::kLoopClosure: return "loop_closure";
+    case KeyframeReason::kLast: return "last";
+  }
+  return "?";
+}
+
+std::vector<Keyframe> SelectKeyframes(const map::Map& map, const map::MissionId& mission,
+                                      const KeyframingOptions& options) {
+  const std::vector<map::VertexId>& order = map.MissionVertices(mission);
+  std::vector<Keyframe> keyframes;
+  if (order.empty()) return keyframes;
+  int dropped_since_keyframe = 0;
+  std::unordered_set<map::LandmarkId> keyframe_landmarks;
+  core::SE3 T_M_Ikf;
+  auto insert = [&](const map::VertexId& id, KeyframeReason reason) {
+    keyframes.push_back({id, reason});
+    dropped_since_keyframe = 0;
+    const std::vector<map::LandmarkId> seen = map.LandmarksSeenBy(id);
+    keyframe_landmarks = std::unordered_set<map::LandmarkId>(seen.begin(), seen.end());
+    T_M_Ikf = map.vertex(id).T_M_I;
+  };
+  insert(order.front(), KeyframeReason::kFirst);
+  const double rotation_threshold_rad = options.kf_rotation_deg * kDegToRad;
+  for (size_t i = 1; i < order.size(); ++i) {
+    const map::VertexId& id = order[i];
+    if (dropped_since_keyframe >= options.kf_every_nth) {
+      insert(id, KeyframeReason::kEveryNth);
+      continue;
+    }
+    int shared = 0;
+    for (const map::LandmarkId& l : map.LandmarksSeenBy(id)) shared += static_cast<int>(keyframe_landmarks.count(l));
+    if (shared < options.kf_min_shared_landmarks) {
+      insert(id, KeyframeReason::kFewSharedLandmarks);
+      continue;
+    }
+    if (options.keep_loop_closure_vertices && HasLoopClosure(map, id)) {
+      insert(id, KeyframeReason::kLoopClosure);
+      continue;
+    }
+    const core::SE3 T_Ikf_I = T_M_Ikf.Inverse() * map.vertex(id).T_M_I;
+    if (T_Ikf_I.t().norm() >= options.kf_distance_m) {
+      insert(id, KeyframeReason::kDistance);
+      continue;
+    }
+    if (core::AngularDistance(Eigen::Quaterniond::Identity(), T_Ikf_I.q()) >= rotation_threshold_rad) {
+      insert(id, KeyframeReason::kRotation);
+      continue;
+    }
+    if (i + 1 == order.size()) {
+      insert(id, KeyframeReason::kLast);
+      continue;
+    }
+    ++dropped_since_keyframe;
+  }
+  return keyframes;
+}
+
+core::Expected<KeyframingResult> KeyframeMap(map::Map* map, const KeyframingOptions& options,
+                                             core::ProgressReporter* progress) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  KeyframingResult result;
+  result.vertices_before = static_cast<int64_t>(map->num_vertices());
+  for (const map::MissionId& mission : map->mission_ids()) {
+    const std::vector<Keyframe> keyframes = SelectKeyframes(*map, mission, options);
+    for (size_t k = 0; k + 1 < keyframes.size(); ++k) {
+      LONGMAP_RETURN_IF_ERROR(MergeRun(map, keyframes[k].id, keyframes[k + 1].id, &result));
+      if (progress != nullptr) progress->Update(static_cast<int64_t>(result.vertices_before - map->num_vertices()));
+    }
+  }
+  result.vertices_after = static_cast<int64_t>(map->num_vertices());
+  return result;
+}
+
+}  // namespace longmap::mapper
