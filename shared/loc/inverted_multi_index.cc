@@ -1,0 +1,382 @@
+#include "shared/loc/inverted_multi_index.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <functional>
+
+#include "shared/loc/binary_io.h"
+
+namespace longmap::loc {
+namespace {
+
+constexpr char kMagic[9] = "LMIMI\0\0\0";
+constexpr uint32_t kVersion = 1;
+constexpr int kMaxWords = kMaxCodebookWords;  // K^2 cells must fit uint32 offsets comfortably
+constexpr int kMaxWordsPerHalf = 256;    // the heap packs word ranks in 16 bits
+
+// Heap key: the cost's float bits (order-preserving for non-negative floats) above the two ranks,
+// so the smallest uint64 is the cheapest cell and ties break by rank.
+uint64_t PackCell(float cost, int i, int j) {
+  return (static_cast<uint64_t>(std::bit_cast<uint32_t>(cost)) << 32) |
+         (static_cast<uint64_t>(i) << 16) | static_cast<uint64_t>(j);
+}
+
+}  // namespace
+
+core::Status MultiIndexBuildOptions::Validate() const {
+  if (num_words < 1 || num_words > kMaxWords) {
+    return core::InvalidArgument("multi-index: num_words must be in [1, 4096], got " +
+                                 std::to_string(num_words));
+  }
+  if (max_training_points < num_words) {
+    return core::InvalidArgument("multi-index: max_training_points (" +
+                                 std::to_string(max_training_points) +
+                                 ") must be >= num_words (" + std::to_string(num_words) + ")");
+  }
+  if (kmeans_iterations < 1) {
+    return core::InvalidArgument("multi-index: kmeans_iterations must be >= 1");
+  }
+  return core::Status::Ok();
+}
+
+core::Status MultiIndexQueryOptions::Validate() const {
+  if (num_neighbors == 0 || num_neighbors < -1) {
+    return core::InvalidArgument("multi-index query: num_neighbors must be -1 (auto) or >= 1, got " +
+                                 std::to_string(num_neighbors));
+  }
+  if (words_per_half < 1 || words_per_half > kMaxWordsPerHalf) {
+    return core::InvalidArgument("multi-index query: words_per_half must be in [1, 256], got " +
+                                 std::to_string(words_per_half));
+  }
+  if (max_cells < 1 || max_candidates < 1) {
+    return core::InvalidArgument("multi-index query: max_cells and max_candidates must be >= 1");
+  }
+  if (max_hamming_distance < 0 || max_hamming_distance > kDescriptorBits) {
+    return core::InvalidArgument("multi-index query: max_hamming_distance must be in [0, 512]");
+  }
+  return core::Status::Ok();
+}
+
+core::Expected<InvertedMultiIndex> InvertedMultiIndex::Build(DescriptorProjection projection,
+                                                             const LocalizationDatabase& database,
+                                                             const MultiIndexBuildOptions& options) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  LONGMAP_RETURN_IF_ERROR(database.Validate());
+  const int dim = projection.dimension();
+  if (dim < 2) return core::InvalidArgument("multi-index: the projection needs >= 2 dimensions");
+  const size_t n = database.num_observations();
+  if (n < static_cast<size_t>(options.num_words)) {
+    return core::InvalidArgument("multi-index: " + std::to_string(n) + " observations for " +
+                                 std::to_string(options.num_words) + " words per half");
+  }
+  InvertedMultiIndex index;
+  index.projection_ = std::move(projection);
+  index.half_dimension_[0] = dim / 2;
+  index.half_dimension_[1] = dim - dim / 2;
+
+  std::vector<float> projected;
+  index.projection_.ProjectAll(database.descriptors, &projected);
+
+  const size_t n_train = std::min(n, static_cast<size_t>(options.max_training_points));
+  for (int half = 0; half < 2; ++half) {
+    const int hd = index.half_dimension_[half];
+    const int offset = half == 0 ? 0 : index.half_dimension_[0];
+    std::vector<float> sample(n_train * hd);
+    for (size_t s = 0; s < n_train; ++s) {
+      const float* src = projected.data() + (s * n / n_train) * dim + offset;
+      std::copy_n(src, hd, sample.data() + s * hd);
+    }
+    KMeansOptions kmeans;
+    kmeans.num_clusters = options.num_words;
+    kmeans.max_iterations = options.kmeans_iterations;
+    kmeans.seed = options.seed + static_cast<uint64_t>(half);
+    LONGMAP_ASSIGN_OR_RETURN(index.codebooks_[half], TrainKMeans(sample, hd, kmeans));
+  }
+
+  // Counting sort into cells: one pass to size them, one to place.
+  const size_t num_cells = static_cast<size_t>(options.num_words) * options.num_words;
+  std::vector<uint32_t> cell_of(n);
+  index.cell_offsets_.assign(num_cells + 1, 0);
+  for (size_t i = 0; i < n; ++i) {
+    cell_of[i] = index.CellOf(projected.data() + i * dim);
+    ++index.cell_offsets_[cell_of[i] + 1];
+  }
+  for (size_t c = 0; c < num_cells; ++c) index.cell_offsets_[c + 1] += index.cell_offsets_[c];
+  std::vector<uint32_t> cursor(index.cell_offsets_.begin(), index.cell_offsets_.end() - 1);
+  index.descriptors_.resize(n);
+  index.observation_.resize(n);
+  index.landmark_.resize(n);
+  index.keyframe_.resize(n);
+  index.projected_.resize(n * dim);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t slot = cursor[cell_of[i]]++;
+    index.descriptors_[slot] = database.descriptors[i];
+    index.observation_[slot] = static_cast<uint32_t>(i);
+    index.landmark_[slot] = database.landmark_of[i];
+    index.keyframe_[slot] = database.keyframe_of[i];
+    std::copy_n(projected.data() + i * dim, dim, index.projected_.data() + static_cast<size_t>(slot) * dim);
+  }
+  index.BuildDerived();
+  return index;
+}
+
+uint32_t InvertedMultiIndex::CellOf(const float* projected) const {
+  const int w1 = codebooks_[0].Nearest(projected);
+  const int w2 = codebooks_[1].Nearest(projected + half_dimension_[0]);
+  return static_cast<uint32_t>(w1) * static_cast<uint32_t>(num_words()) + static_cast<uint32_t>(w2);
+}
+
+void InvertedMultiIndex::CollectCandidates(const float* projected,
+                                           const MultiIndexQueryOptions& options,
+                                           MultiIndexScratch* s) const {
+  const int k_words = num_words();
+  const int l = std::min(options.words_per_half, k_words);
+  for (int half = 0; half < 2; ++half) {
+    auto& d = s->word_distances[half];
+    auto& order = s->word_order[half];
+    d.resize(static_cast<size_t>(k_words));
+    codebooks_[half].SquaredDistances(projected + (half == 0 ? 0 : half_dimension_[0]), d.data());
+    // The l nearest words with a bounded max-heap of packed (distance bits, word): one compare per
+    // word once the heap is full, against ~k log l for a partial sort with a comparator.
+    auto& heap = s->word_heap;
+    heap.clear();
+    for (int w = 0; w < k_words; ++w) {
+      const uint64_t key = (static_cast<uint64_t>(std::bit_cast<uint32_t>(d[w])) << 32) | static_cast<uint32_t>(w);
+      if (static_cast<int>(heap.size()) < l) {
+        heap.push_back(key);
+        std::push_heap(heap.begin(), heap.end());
+      } else if (key < heap.front()) {
+        std::pop_heap(heap.begin(), heap.end());
+        heap.back() = key;
+        std::push_heap(heap.begin(), heap.end());
+      }
+    }
+    std::sort_heap(heap.begin(), heap.end());
+    order.resize(static_cast<size_t>(l));
+    for (int i = 0; i < l; ++i) order[i] = static_cast<int>(heap[i] & 0xFFFFFFFFu);
+  }
+  const auto& d1 = s->word_distances[0];
+  const auto& d2 = s->word_distances[1];
+  const auto& o1 = s->word_order[0];
+  const auto& o2 = s->word_order[1];
+  s->popped.assign(static_cast<size_t>(l) * l, 0);
+  s->heap.clear();
+  s->cells.clear();
+  auto push = [&](int i, int j) {
+    s->heap.push_back(PackCell(d1[o1[i]] + d2[o2[j]], i, j));
+    std::push_heap(s->heap.begin(), s->heap.end(), std::greater<>());
+  };
+  // Phase 1: the first max_cells non-empty cells in multi-sequence order. Emptiness comes from
+  // the occupancy bitmap (K^2 bits, 125 kB for K = 1000: cache-resident), so the many empty cells
+  // near a query cost no trip to memory.
+  push(0, 0);
+  while (!s->heap.empty()) {
+    std::pop_heap(s->heap.begin(), s->heap.end(), std::greater<>());
+    const uint64_t top = s->heap.back();
+    s->heap.pop_back();
+    const int i = static_cast<int>((top >> 16) & 0xFFFF);
+    const int j = static_cast<int>(top & 0xFFFF);
+    s->popped[static_cast<size_t>(i) * l + j] = 1;
+    const uint32_t cell = static_cast<uint32_t>(o1[i]) * static_cast<uint32_t>(k_words) + static_cast<uint32_t>(o2[j]);
+    if ((occupied_[cell >> 6] >> (cell & 63)) & 1u) {
+      s->cells.push_back(cell);
+      __builtin_prefetch(&cell_offsets_[cell]);
+      if (static_cast<int>(s->cells.size()) >= options.max_cells) break;
+    }
+    // Multi-sequence rule: a neighbour enters the queue once its other predecessor is popped.
+    if (i + 1 < l && (j == 0 || s->popped[static_cast<size_t>(i + 1) * l + (j - 1)])) push(i + 1, j);
+    if (j + 1 < l && (i == 0 || s->popped[static_cast<size_t>(i - 1) * l + (j + 1)])) push(i, j + 1);
+  }
+  // Phase 2: their entry ranges, up to the candidate budget. The offsets were prefetched above,
+  // so the cache misses overlap instead of queueing one behind the other.
+  s->candidates.clear();  // flattened [begin, end) ranges of entries
+  size_t num_candidates = 0;
+  for (uint32_t cell : s->cells) {
+    const uint32_t begin = cell_offsets_[cell];
+    const uint32_t end = cell_offsets_[cell + 1];
+    s->candidates.push_back(begin);
+    s->candidates.push_back(end);
+    num_candidates += end - begin;
+    if (num_candidates >= static_cast<size_t>(options.max_candidates)) break;
+  }
+  for (size_t r = 0; r < s->candidates.size(); r += 2) {
+    for (uint32_t e = s->candidates[r]; e < s->candidates[r + 1]; e += 1) {
+      __builtin_prefetch(&descriptors_[e]);
+    }
+  }
+}
+
+void InvertedMultiIndex::BuildDerived() {
+  landmark_bound_ = 0;
+  for (uint32_t l : landmark_) landmark_bound_ = std::max<uint64_t>(landmark_bound_, uint64_t{l} + 1);
+  const size_t num_cells = cell_offsets_.size() - 1;
+  occupied_.assign((num_cells + 63) / 64, 0);
+  for (size_t c = 0; c < num_cells; ++c) {
+    if (cell_offsets_[c + 1] > cell_offsets_[c]) occupied_[c >> 6] |= 1ull << (c & 63);
+  }
+}
+
+void InvertedMultiIndex::Candidates(const Descriptor& query, const MultiIndexQueryOptions& options,
+                                    MultiIndexScratch* scratch,
+                                    std::vector<uint32_t>* observations) const {
+  scratch->projected.resize(static_cast<size_t>(projection_.dimension()));
+  projection_.Project(query, scratch->projected.data());
+  CollectCandidates(scratch->projected.data(), options, scratch);
+  observations->clear();
+  for (size_t r = 0; r < scratch->candidates.size(); r += 2) {
+    for (uint32_t e = scratch->candidates[r]; e < scratch->candidates[r + 1]; ++e) {
+      observations->push_back(observation_[e]);
+    }
+  }
+}
+
+void InvertedMultiIndex::Query(std::span<const Descriptor> queries,
+                               const MultiIndexQueryOptions& options, MultiIndexScratch* s,
+                               std::vector<IndexMatch>* matches) const {
+  LONGMAP_CHECK(options.Validate().ok(), options.Validate().ToString());
+  if (size() == 0) return;
+  const int dim = projection_.dimension();
+  const size_t k = static_cast<size_t>(options.num_neighbors > 0 ? options.num_neighbors
+                                                                 : AutoNumNeighbors(size()));
+  s->projected.resize(static_cast<size_t>(dim));
+  for (size_t q = 0; q < queries.size(); ++q) {
+    projection_.Project(queries[q], s->projected.data());
+    CollectCandidates(s->projected.data(), options, s);
+    s->ranked.clear();
+    for (size_t r = 0; r < s->candidates.size(); r += 2) {
+      const uint32_t begin = s->candidates[r];
+      const uint32_t count = s->candidates[r + 1] - begin;
+      if (options.ranking == CandidateRanking::kHamming) {
+        s->hamming.resize(count);
+        HammingDistances(queries[q], std::span(descriptors_.data() + begin, count), s->hamming);
+        for (uint32_t c = 0; c < count; ++c) {
+          if (s->hamming[c] <= options.max_hamming_distance) {
+            s->ranked.emplace_back(static_cast<float>(s->hamming[c]), begin + c);
+          }
+        }
+      } else {
+        for (uint32_t c = 0; c < count; ++c) {
+          const float* p = projected_.data() + static_cast<size_t>(begin + c) * dim;
+          float d = 0.0f;
+          for (int r2 = 0; r2 < dim; ++r2) d += (p[r2] - s->projected[r2]) * (p[r2] - s->projected[r2]);
+          s->ranked.emplace_back(std::sqrt(d), begin + c);
+        }
+      }
+    }
+    const size_t keep = std::min(k, s->ranked.size());
+    std::partial_sort(s->ranked.begin(), s->ranked.begin() + keep, s->ranked.end());
+    for (size_t r = 0; r < keep; ++r) {
+      const uint32_t e = s->ranked[r].second;
+      if (options.ranking == CandidateRanking::kProjectedL2 &&
+          options.max_hamming_distance < kDescriptorBits &&
+          HammingDistance(queries[q], descriptors_[e]) > options.max_hamming_distance) {
+        continue;
+      }
+      matches->push_back({static_cast<uint32_t>(q), observation_[e], landmark_[e], keyframe_[e],
+                          s->ranked[r].first});
+    }
+  }
+}
+
+size_t InvertedMultiIndex::MemoryBytes() const {
+  return cell_offsets_.size() * sizeof(uint32_t) + occupied_.size() * sizeof(uint64_t) +
+         descriptors_.size() * sizeof(Descriptor) +
+         (observation_.size() + landmark_.size() + keyframe_.size()) * sizeof(uint32_t) +
+         projected_.size() * sizeof(float) +
+         (codebooks_[0].centers_soa().size() + codebooks_[1].centers_soa().size()) * sizeof(float);
+}
+
+double InvertedMultiIndex::OccupiedCellFraction() const {
+  if (cell_offsets_.size() < 2) return 0.0;
+  size_t occupied = 0;
+  for (size_t c = 0; c + 1 < cell_offsets_.size(); ++c) occupied += cell_offsets_[c + 1] > cell_offsets_[c];
+  return static_cast<double>(occupied) / static_cast<double>(cell_offsets_.size() - 1);
+}
+
+uint32_t InvertedMultiIndex::LargestCell() const {
+  uint32_t largest = 0;
+  for (size_t c = 0; c + 1 < cell_offsets_.size(); ++c) {
+    largest = std::max(largest, cell_offsets_[c + 1] - cell_offsets_[c]);
+  }
+  return largest;
+}
+
+core::Status InvertedMultiIndex::Save(const std::string& path) const {
+  LONGMAP_ASSIGN_OR_RETURN(BinaryWriter w, BinaryWriter::Open(path, kMagic, kVersion));
+  const auto& matrix = projection_.matrix();
+  LONGMAP_RETURN_IF_ERROR(w.Scalar<int32_t>(static_cast<int32_t>(matrix.rows())));
+  LONGMAP_RETURN_IF_ERROR(w.Bytes(matrix.data(), sizeof(float) * matrix.size()));
+  LONGMAP_RETURN_IF_ERROR(w.Scalar<int32_t>(num_words()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(codebooks_[0].centers_soa()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(codebooks_[1].centers_soa()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(cell_offsets_));
+  LONGMAP_RETURN_IF_ERROR(w.Array(descriptors_));
+  LONGMAP_RETURN_IF_ERROR(w.Array(observation_));
+  LONGMAP_RETURN_IF_ERROR(w.Array(landmark_));
+  LONGMAP_RETURN_IF_ERROR(w.Array(keyframe_));
+  LONGMAP_RETURN_IF_ERROR(w.Array(projected_));
+  return w.Commit();
+}
+
+core::Expected<InvertedMultiIndex> InvertedMultiIndex::Load(const std::string& path) {
+  uint32_t version = 0;
+  LONGMAP_ASSIGN_OR_RETURN(BinaryReader r, BinaryReader::Open(path, kMagic, &version));
+  if (version != kVersion) {
+    return core::Unsupported(path + ": multi-index file version " + std::to_string(version) +
+                             ", this build reads version " + std::to_string(kVersion));
+  }
+  int32_t rows = 0;
+  LONGMAP_RETURN_IF_ERROR(r.Scalar("projection_rows", &rows));
+  if (rows < 2 || rows > kDescriptorBits) {
+    return r.Error("projection_rows", "expected 2..512, got " + std::to_string(rows));
+  }
+  DescriptorProjection::Matrix matrix(rows, kDescriptorBits);
+  LONGMAP_RETURN_IF_ERROR(r.Bytes("projection", matrix.data(), sizeof(float) * matrix.size()));
+  int32_t words = 0;
+  LONGMAP_RETURN_IF_ERROR(r.Scalar("num_words", &words));
+  if (words < 1 || words > kMaxWords) {
+    return r.Error("num_words", "expected 1..4096, got " + std::to_string(words));
+  }
+  InvertedMultiIndex index;
+  index.half_dimension_[0] = rows / 2;
+  index.half_dimension_[1] = rows - rows / 2;
+  for (int half = 0; half < 2; ++half) {
+    std::vector<float> soa;
+    const char* field = half == 0 ? "codebook_1" : "codebook_2";
+    LONGMAP_RETURN_IF_ERROR(r.Array(field, &soa, static_cast<uint64_t>(index.half_dimension_[half]) * words));
+    if (!std::all_of(soa.begin(), soa.end(), [](float v) { return std::isfinite(v); })) {
+      return r.Error(field, "contains non-finite values");
+    }
+    index.codebooks_[half] = Codebook(index.half_dimension_[half], words, std::move(soa));
+  }
+  const uint64_t num_cells = static_cast<uint64_t>(words) * words;
+  LONGMAP_RETURN_IF_ERROR(r.Array("cell_offsets", &index.cell_offsets_, num_cells + 1));
+  LONGMAP_RETURN_IF_ERROR(r.Array("descriptors", &index.descriptors_));
+  const uint64_t n = index.descriptors_.size();
+  LONGMAP_RETURN_IF_ERROR(r.Array("observations", &index.observation_, n));
+  LONGMAP_RETURN_IF_ERROR(r.Array("landmarks", &index.landmark_, n));
+  LONGMAP_RETURN_IF_ERROR(r.Array("keyframes", &index.keyframe_, n));
+  LONGMAP_RETURN_IF_ERROR(r.Array("projected", &index.projected_, n * rows));
+  LONGMAP_RETURN_IF_ERROR(r.Finish());
+  // Structural checks after the checksum: a file that passes it was written by Save, so these
+  // catch only a writer bug or a deliberately forged file, but the query code relies on them.
+  if (index.cell_offsets_.front() != 0 || index.cell_offsets_.back() != n) {
+    return r.Error("cell_offsets", "must start at 0 and end at the entry count " + std::to_string(n));
+  }
+  for (size_t c = 0; c < num_cells; ++c) {
+    if (index.cell_offsets_[c + 1] < index.cell_offsets_[c]) {
+      return r.Error("cell_offsets", "decreasing at cell " + std::to_string(c));
+    }
+  }
+  if (!matrix.allFinite()) return r.Error("projection", "contains non-finite values");
+  if (!std::all_of(index.projected_.begin(), index.projected_.end(),
+                   [](float v) { return std::isfinite(v); })) {
+    return r.Error("projected", "contains non-finite values");
+  }
+  index.projection_ = DescriptorProjection(std::move(matrix));
+  index.BuildDerived();
+  return index;
+}
+
+}  // namespace longmap::loc

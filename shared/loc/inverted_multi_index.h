@@ -1,0 +1,135 @@
+#pragma once
+
+// Inverted multi-index (Babenko & Lempitsky, CVPR 2012) over projected descriptors. The projected
+// vector (descriptor_projection.h, 10-D by default) is split into two halves; each half has its own
+// k-means vocabulary of K words (maplab: K = 1000), so the index has K^2 cells and a database
+// descriptor lives in the cell of its nearest (word1, word2). Cells are stored contiguously (CSR:
+// cell_offsets[c] .. cell_offsets[c + 1]) with everything a query touches, so a visited cell is
+// one sequential read.
+//
+// A query ranks the words of each half by distance, then visits cells in increasing
+// d1(i) + d2(j) with the multi-sequence algorithm (a priority queue over the two sorted word
+// lists; cell (i, j) is pushed once both (i - 1, j) and (i, j - 1) have been popped, so the queue
+// stays small), until enough candidates or non-empty cells are collected. An occupancy bitmap
+// skips empty cells without touching memory, and the offsets and entries of the chosen cells are
+// prefetched together, so a query pays roughly one memory latency instead of one per cell. Candidates are then
+// ranked and the k best kept:
+//  - kHamming (default): by Hamming distance on the raw 512 bits. The 10-D projection keeps only
+//    the most discriminative directions and is a good candidate generator but a lossy distance;
+//    the exact Hamming distance separates the true observation from look-alikes among a few
+//    hundred candidates much better (tests/unit/loc measures both), and costs 8 POPCNTs.
+//  - kProjectedL2: by L2 in the projected space, as maplab does.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "shared/core/status.h"
+#include "shared/loc/descriptor_projection.h"
+#include "shared/loc/kmeans.h"
+#include "shared/loc/localization_database.h"
+
+namespace longmap::loc {
+
+struct MultiIndexBuildOptions {
+  int num_words = 1000;              // words per half (maplab: 1000), at most 4096
+  int max_training_points = 100000;  // k-means sample, evenly spread over the database
+  int kmeans_iterations = 30;        // Lloyd iterations at most
+  uint64_t seed = 1;                 // k-means++ seed
+  core::Status Validate() const;
+};
+
+enum class CandidateRanking { kHamming, kProjectedL2 };
+
+struct MultiIndexQueryOptions {
+  int num_neighbors = -1;        // k; -1 = AutoNumNeighbors(database size), as maplab
+  int words_per_half = 16;       // nearest words per half fed to the multi-sequence search
+                                 // (16 reaches 32's recall at 2/3 of the cost, loc_bench)
+  int max_cells = 64;            // stop after this many non-empty cells (maplab: 10 cells)
+  int max_candidates = 400;      // ... or once this many candidates are collected
+  CandidateRanking ranking = CandidateRanking::kHamming;
+  int max_hamming_distance = 512;  // drop neighbours farther than this (bits; 512 = keep all)
+  core::Status Validate() const;
+};
+
+// One retrieved neighbour of one query descriptor.
+struct IndexMatch {
+  uint32_t query = 0;         // index of the query descriptor
+  uint32_t observation = 0;   // index into the database the index was built from
+  uint32_t landmark = 0;
+  uint32_t keyframe = 0;
+  float distance = 0.0f;      // Hamming bits or projected L2, per the ranking
+};
+
+// Reusable buffers so that a query allocates nothing after the first.
+struct MultiIndexScratch {
+  std::vector<float> word_distances[2];
+  std::vector<int> word_order[2];
+  std::vector<uint64_t> word_heap;   // packed (distance, word) while selecting words
+  std::vector<uint64_t> heap;        // packed (cost, i, j), see the .cc
+  std::vector<uint8_t> popped;       // words_per_half^2 flags
+  std::vector<uint32_t> cells;       // non-empty cells to visit, in order
+  std::vector<uint32_t> candidates;  // [begin, end) entry ranges
+  std::vector<uint16_t> hamming;
+  std::vector<std::pair<float, uint32_t>> ranked;
+  std::vector<float> projected;
+};
+
+class InvertedMultiIndex {
+ public:
+  InvertedMultiIndex() = default;
+
+  // Trains the two vocabularies on a sample of the database's projected descriptors and inserts
+  // every observation.
+  static core::Expected<InvertedMultiIndex> Build(DescriptorProjection projection,
+                                                  const LocalizationDatabase& database,
+                                                  const MultiIndexBuildOptions& options);
+
+  // The k nearest database observations of each query descriptor, appended to *matches in query
+  // order (at most k per query).
+  void Query(std::span<const Descriptor> queries, const MultiIndexQueryOptions& options,
+             MultiIndexScratch* scratch, std::vector<IndexMatch>* matches) const;
+  // Candidates a single query would rank, for tests and tuning (entry observation indices).
+  void Candidates(const Descriptor& query, const MultiIndexQueryOptions& options,
+                  MultiIndexScratch* scratch, std::vector<uint32_t>* observations) const;
+
+  size_t size() const { return landmark_.size(); }
+  // Landmark indices in the index are < landmark_bound(): the landmark table must be that long.
+  uint64_t landmark_bound() const { return landmark_bound_; }
+  int num_words() const { return codebooks_[0].num_words(); }
+  const DescriptorProjection& projection() const { return projection_; }
+  // Bytes held by the index arrays.
+  size_t MemoryBytes() const;
+  // Fraction of non-empty cells and the largest cell, for tuning.
+  double OccupiedCellFraction() const;
+  uint32_t LargestCell() const;
+
+  // File format (binary_io.h container, magic "LMIMI", version 1): projection rows and matrix,
+  // words K, the two codebooks (SoA float32), entry count N, cell offsets (K^2 + 1 uint32), then
+  // per entry in cell order: descriptor (64 B), observation, landmark, keyframe (uint32), the
+  // projected vector (float32). Load checks every size, that offsets are monotone and end at N,
+  // that floats are finite, and the checksum.
+  core::Status Save(const std::string& path) const;
+  static core::Expected<InvertedMultiIndex> Load(const std::string& path);
+
+ private:
+  void CollectCandidates(const float* projected, const MultiIndexQueryOptions& options,
+                         MultiIndexScratch* scratch) const;
+  uint32_t CellOf(const float* projected) const;
+  void BuildDerived();  // occupancy bitmap and landmark bound, from the stored arrays
+
+  DescriptorProjection projection_;
+  Codebook codebooks_[2];
+  int half_dimension_[2] = {0, 0};
+  std::vector<uint32_t> cell_offsets_;   // K^2 + 1
+  std::vector<uint64_t> occupied_;       // K^2 bits: cell non-empty (derived, not stored)
+  uint64_t landmark_bound_ = 0;          // 1 + the largest landmark index (derived)
+  std::vector<Descriptor> descriptors_;  // entries in cell order
+  std::vector<uint32_t> observation_;
+  std::vector<uint32_t> landmark_;
+  std::vector<uint32_t> keyframe_;
+  std::vector<float> projected_;         // entries x dimension
+};
+
+}  // namespace longmap::loc

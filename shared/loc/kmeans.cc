@@ -1,0 +1,204 @@
+#include "shared/loc/kmeans.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <Eigen/Core>
+
+#include "shared/core/check.h"
+
+namespace longmap::loc {
+
+Codebook::Codebook(int dimension, int num_words, std::vector<float> centers_soa)
+    : dimension_(dimension), num_words_(num_words), centers_soa_(std::move(centers_soa)) {
+  LONGMAP_CHECK(dimension_ > 0 && num_words_ > 0, "empty codebook");
+  LONGMAP_CHECK(num_words_ <= kMaxCodebookWords, "codebook too large");
+  LONGMAP_CHECK(centers_soa_.size() == static_cast<size_t>(dimension_) * num_words_,
+                "codebook size mismatch");
+}
+
+void Codebook::SquaredDistances(const float* x, float* out) const {
+  // Eigen arrays rather than plain loops: g++ -O2 uses the "very cheap" vectorizer cost model,
+  // which leaves these loops scalar (unknown trip count); Eigen emits SIMD packets explicitly.
+  const Eigen::Index k = num_words_;
+  Eigen::Map<Eigen::ArrayXf> result(out, k);
+  result = (Eigen::Map<const Eigen::ArrayXf>(centers_soa_.data(), k) - x[0]).square();
+  for (int r = 1; r < dimension_; ++r) {
+    result += (Eigen::Map<const Eigen::ArrayXf>(centers_soa_.data() + static_cast<size_t>(r) * k, k) - x[r]).square();
+  }
+}
+
+int Codebook::Nearest(const float* x, float* squared_distance) const {
+  float d[kMaxCodebookWords];  // no allocation: this runs once per database descriptor
+  SquaredDistances(x, d);
+  const int best = static_cast<int>(std::min_element(d, d + num_words_) - d);
+  if (squared_distance != nullptr) *squared_distance = d[best];
+  return best;
+}
+
+core::Status KMeansOptions::Validate() const {
+  if (num_clusters < 1 || num_clusters > kMaxCodebookWords) {
+    return core::InvalidArgument("kmeans: num_clusters must be in [1, 4096], got " +
+                                 std::to_string(num_clusters));
+  }
+  if (max_iterations < 1) {
+    return core::InvalidArgument("kmeans: max_iterations must be >= 1, got " +
+                                 std::to_string(max_iterations));
+  }
+  if (!(min_changed_fraction >= 0.0)) {
+    return core::InvalidArgument("kmeans: min_changed_fraction must be >= 0");
+  }
+  return core::Status::Ok();
+}
+
+core::Expected<Codebook> TrainKMeans(std::span<const float> points, int dimension,
+                                     const KMeansOptions& options, KMeansSummary* summary) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  if (dimension < 1 || points.size() % static_cast<size_t>(dimension) != 0) {
+    return core::InvalidArgument("kmeans: " + std::to_string(points.size()) +
+                                 " floats are not rows of dimension " + std::to_string(dimension));
+  }
+  const size_t n = points.size() / dimension;
+  const int k = options.num_clusters;
+  if (n < static_cast<size_t>(k)) {
+    return core::InvalidArgument("kmeans: " + std::to_string(n) + " points for " +
+                                 std::to_string(k) + " clusters");
+  }
+  auto point = [&](size_t i) { return points.data() + i * dimension; };
+  auto squared = [&](const float* a, const float* b) {
+    float s = 0.0f;
+    for (int r = 0; r < dimension; ++r) s += (a[r] - b[r]) * (a[r] - b[r]);
+    return s;
+  };
+
+  // k-means++: each new centre is drawn with probability proportional to the squared distance to
+  // the nearest centre so far, which spreads the seeds and bounds the expected error.
+  std::mt19937_64 rng(options.seed);
+  std::vector<float> centers(static_cast<size_t>(k) * dimension);  // row-major while training
+  std::vector<float> nearest_sq(n, std::numeric_limits<float>::max());
+  size_t first = std::uniform_int_distribution<size_t>(0, n - 1)(rng);
+  std::copy_n(point(first), dimension, centers.begin());
+  for (int c = 1; c <= k; ++c) {
+    const float* last = centers.data() + static_cast<size_t>(c - 1) * dimension;
+    double total = 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      nearest_sq[i] = std::min(nearest_sq[i], squared(point(i), last));
+      total += nearest_sq[i];
+    }
+    if (c == k) break;
+    size_t chosen = 0;
+    if (total > 0.0) {
+      double target = std::uniform_real_distribution<double>(0.0, total)(rng);
+      for (chosen = 0; chosen + 1 < n; ++chosen) {
+        target -= nearest_sq[chosen];
+        if (target <= 0.0) break;
+      }
+    } else {
+      chosen = std::uniform_int_distribution<size_t>(0, n - 1)(rng);  // all points coincide
+    }
+    std::copy_n(point(chosen), dimension, centers.begin() + static_cast<size_t>(c) * dimension);
+  }
+
+  auto to_codebook = [&]() {
+    std::vector<float> soa(centers.size());
+    for (int w = 0; w < k; ++w) {
+      for (int r = 0; r < dimension; ++r) soa[static_cast<size_t>(r) * k + w] = centers[static_cast<size_t>(w) * dimension + r];
+    }
+    return Codebook(dimension, k, std::move(soa));
+  };
+
+  // Lloyd iterations with Hamerly's bounds (Hamerly 2010): per point an upper bound on the
+  // distance to its centre and a lower bound on the distance to any other centre; when centres
+  // move by delta, the bounds move by at most delta, and a point whose upper bound stays below its
+  // lower bound cannot change cluster, so its k distances are skipped. Same result as plain Lloyd,
+  // an order of magnitude fewer distance evaluations after the first iterations.
+  std::vector<int> assignment(n, 0);
+  std::vector<float> upper(n, 0.0f);
+  std::vector<float> lower(n, 0.0f);
+  std::vector<float> word_distances(static_cast<size_t>(k));
+  std::vector<double> sums(static_cast<size_t>(k) * dimension);
+  std::vector<int64_t> counts(static_cast<size_t>(k));
+  std::vector<float> previous(centers.size());
+  std::vector<float> moved(static_cast<size_t>(k), 0.0f);
+  KMeansSummary local;
+  Codebook codebook = to_codebook();
+  auto full_scan = [&](size_t i) {
+    codebook.SquaredDistances(point(i), word_distances.data());
+    int best = 0;
+    float d1 = std::numeric_limits<float>::max();
+    float d2 = std::numeric_limits<float>::max();
+    for (int w = 0; w < k; ++w) {
+      const float d = word_distances[w];
+      if (d < d1) {
+        d2 = d1;
+        d1 = d;
+        best = w;
+      } else if (d < d2) {
+        d2 = d;
+      }
+    }
+    assignment[i] = best;
+    upper[i] = std::sqrt(d1);
+    lower[i] = k > 1 ? std::sqrt(d2) : std::numeric_limits<float>::max();
+  };
+  for (size_t i = 0; i < n; ++i) full_scan(i);
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    local.iterations = iteration + 1;
+    std::fill(sums.begin(), sums.end(), 0.0);
+    std::fill(counts.begin(), counts.end(), 0);
+    for (size_t i = 0; i < n; ++i) {
+      ++counts[assignment[i]];
+      for (int r = 0; r < dimension; ++r) sums[static_cast<size_t>(assignment[i]) * dimension + r] += point(i)[r];
+    }
+    previous = centers;
+    // An empty cluster takes the point that is currently worst represented (deterministic),
+    // which also lowers the error the most.
+    std::vector<size_t> order;
+    for (int w = 0; w < k; ++w) {
+      if (counts[w] > 0) {
+        for (int r = 0; r < dimension; ++r) {
+          centers[static_cast<size_t>(w) * dimension + r] =
+              static_cast<float>(sums[static_cast<size_t>(w) * dimension + r] / counts[w]);
+        }
+        continue;
+      }
+      if (order.empty()) {
+        order.resize(n);
+        for (size_t i = 0; i < n; ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return upper[a] > upper[b]; });
+      }
+      const size_t victim = order[static_cast<size_t>(local.reseeded_clusters) % n];
+      std::copy_n(point(victim), dimension, centers.begin() + static_cast<size_t>(w) * dimension);
+      ++local.reseeded_clusters;
+    }
+    float max_moved = 0.0f;
+    for (int w = 0; w < k; ++w) {
+      moved[w] = std::sqrt(squared(&centers[static_cast<size_t>(w) * dimension], &previous[static_cast<size_t>(w) * dimension]));
+      max_moved = std::max(max_moved, moved[w]);
+    }
+    codebook = to_codebook();
+    size_t changed = 0;
+    for (size_t i = 0; i < n; ++i) {
+      upper[i] += moved[assignment[i]];
+      lower[i] -= max_moved;
+      if (upper[i] <= lower[i]) continue;
+      upper[i] = std::sqrt(squared(point(i), &centers[static_cast<size_t>(assignment[i]) * dimension]));
+      if (upper[i] <= lower[i]) continue;
+      const int before = assignment[i];
+      full_scan(i);
+      changed += assignment[i] != before;
+    }
+    if (changed <= options.min_changed_fraction * static_cast<double>(n)) break;
+  }
+  double total = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    total += squared(point(i), &centers[static_cast<size_t>(assignment[i]) * dimension]);
+  }
+  local.mean_squared_error = total / static_cast<double>(n);
+  if (summary != nullptr) *summary = local;
+  return to_codebook();
+}
+
+}  // namespace longmap::loc
