@@ -1,3 +1,6 @@
 longmap_add_library(vio
-  SOURCES imu_preintegration.cc
-  DEPS longmap::core longmap::sensors)
+  SOURCES imu_factor.cc imu_preintegration.cc initialization.cc keyframe_selector.cc
+          marginalization.cc pose_manifold.cc reprojection_factor.cc triangulation.cc
+          vio_estimator.cc vio_types.cc visual_bootstrap.cc window_landmarks.cc
+          window_optimizer.cc
+  DEPS longmap::core longmap::sensors Ceres::ceres)

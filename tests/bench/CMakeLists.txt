@@ -18,3 +18,13 @@ find_package(benchmark REQUIRED)
 add_executable(features_bench features_bench.cc
                ${PROJECT_SOURCE_DIR}/tests/unit/features/textured_scene.cc)
 target_link_libraries(features_bench PRIVATE longmap::features opencv_imgproc benchmark::benchmark)
+
+# VIO core per frame on the synthetic stereo sequence (one thread): vio_bench [--duration-s S] [--mono].
+if(NOT TARGET longmap_vio_synthetic)  # defined by tests/unit/vio when tests are built
+  add_library(longmap_vio_synthetic ${PROJECT_SOURCE_DIR}/tests/unit/vio/synthetic_vio_scene.cc
+                                    ${PROJECT_SOURCE_DIR}/tests/unit/vio/vio_run.cc)
+  target_include_directories(longmap_vio_synthetic PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(longmap_vio_synthetic PUBLIC longmap::vio longmap::eval longmap_build_options)
+endif()
+add_executable(vio_bench vio_bench.cc)
+target_link_libraries(vio_bench PRIVATE longmap_vio_synthetic nlohmann_json::nlohmann_json)

@@ -1,1 +1,9 @@
-longmap_add_test(vio_test imu_preintegration_test.cc LIBS longmap::vio)
+# Synthetic visual-inertial scenes for the estimator's tests and benchmark (tests/ only).
+add_library(longmap_vio_synthetic synthetic_vio_scene.cc vio_run.cc)
+target_include_directories(longmap_vio_synthetic PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(longmap_vio_synthetic PUBLIC longmap::vio longmap::eval longmap_build_options)
+
+longmap_add_test(vio_test
+  factor_jacobians_test.cc imu_preintegration_test.cc initialization_test.cc marginalization_test.cc
+  visual_bootstrap_test.cc vio_estimator_test.cc
+  LIBS longmap::vio longmap_vio_synthetic)

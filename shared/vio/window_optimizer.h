@@ -1,0 +1,96 @@
+#pragma once
+
+// The sliding-window problem: builds the Ceres problem of a WindowState (prior, IMU terms between
+// consecutive frames, reprojection terms of the initialized landmarks with a Huber loss in
+// pixels), solves it, removes the observations it cannot explain, and marginalizes the oldest
+// keyframe (marginalization.md). Stateless apart from the rig, the options and the shared loss
+// and manifold objects: the state is the WindowState passed in.
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <ceres/loss_function.h>
+
+#include "shared/core/status.h"
+#include "shared/sensors/rig.h"
+#include "shared/vio/marginalization.h"
+#include "shared/vio/pose_manifold.h"
+#include "shared/vio/window_state.h"
+
+namespace longmap::vio {
+
+struct WindowOptimizerOptions {
+  double huber_px = 1.5;               // Huber threshold of the reprojection error (px)
+  int max_iterations = 5;              // Levenberg-Marquardt iterations, whole window (count)
+  int max_newest_only_iterations = 4;  // the same for the newest frame alone (count)
+  double max_reprojection_error_px =
+      3.0;                      // after a solve, observations beyond this are removed (px)
+  double min_distance_m = 0.1;  // landmarks nearer than this are dropped (m)
+  double max_gyro_bias_drift_radps = 0.01;  // re-integrate an IMU term when its start's gyro
+                                            // bias moved this far from its linearization (rad/s)
+  double max_accel_bias_drift_mps2 = 0.1;   // likewise for the accel bias (m/s^2)
+  MarginalizationOptions marginalization;
+
+  core::Status Validate() const;
+};
+
+struct SolveSummary {
+  bool usable = false;  // Ceres returned a usable solution
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  int num_visual_terms = 0;
+  int num_landmarks = 0;  // landmarks with at least one term
+};
+
+class WindowOptimizer {
+ public:
+  WindowOptimizer(const sensors::Rig& rig, const WindowOptimizerOptions& options);
+
+  // The whole window, or (newest_only) the newest frame's pose, speed and biases alone against
+  // the rest held fixed: its IMU term and its reprojection terms (tracking between keyframes).
+  SolveSummary Optimize(WindowState* state, bool newest_only = false);
+  // Removes observations whose reprojection error exceeds the limit, and landmarks nearer than
+  // min_distance_m or with most of their observations removed. Returns observations removed.
+  int RemoveOutliers(WindowState* state);
+  // Marginalizes the oldest frame, its speed and biases, and the landmarks anchored in it into
+  // the window's prior, then removes them.
+  void MarginalizeOldest(WindowState* state);
+
+  // Landmarks with at least one reprojection term in `frame` (its own anchor observations
+  // excluded).
+  int NumTrackedLandmarks(WindowState* state, const WindowFrame& frame);
+  // |e|^2 of the IMU term ending at the newest frame (0 without one); ~chi2 with 15 dof.
+  double NewestImuChi2(WindowState* state);
+
+ private:
+  struct Term {
+    std::unique_ptr<ceres::CostFunction> owned;
+    const ceres::CostFunction* cost = nullptr;
+    const ceres::LossFunction* loss = nullptr;
+    std::vector<StateBlock> blocks;
+    uint64_t track_id = 0;  // visual terms: the landmark, observing frame and camera
+    int64_t frame_id = -1;
+    int camera = -1;
+    double sigma_px = 1.0;
+  };
+
+  // Re-integrates IMU terms whose linearization bias is too far from the current estimate.
+  void RefreshPreintegrations(WindowState* state) const;
+  Term ImuTerm(WindowFrame* from, WindowFrame* to) const;
+  // The landmark's reprojection terms valid at the current estimate (`frame_id` >= 0: only those
+  // observed in that frame).
+  void AddVisualTerms(WindowState* state, Landmark* landmark, int64_t frame_id,
+                      std::vector<Term>* terms);
+  std::vector<Term> BuildTerms(WindowState* state, bool newest_only);
+  const ceres::LossFunction* LossFor(double sigma_px);
+
+  sensors::Rig rig_;
+  WindowOptimizerOptions options_;
+  PoseManifold pose_manifold_;
+  std::map<double, std::unique_ptr<ceres::LossFunction>> losses_;  // by sigma_px
+};
+
+}  // namespace longmap::vio
