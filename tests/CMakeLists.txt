@@ -1,9 +1,9 @@
 find_package(GTest REQUIRED)
 
 # Test helpers (Jacobian checker, pose matchers); production libraries never link this.
-add_library(longmap_testing testing/jacobian_check.cc testing/pose_matchers.cc)
+add_library(longmap_testing testing/cli_test.cc testing/jacobian_check.cc testing/pose_matchers.cc)
 target_include_directories(longmap_testing PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(longmap_testing PUBLIC longmap::core GTest::gtest)
+target_link_libraries(longmap_testing PUBLIC longmap::core GTest::gtest nlohmann_json::nlohmann_json)
 
 # longmap_add_test(<name> <source>... LIBS <libs>): one gtest binary, registered with ctest per case.
 include(GoogleTest)

@@ -17,59 +17,23 @@
 #include "shared/core/atomic_file.h"
 #include "shared/core/so3.h"
 #include "shared/io/trajectory.h"
+#include "tests/testing/cli_test.h"
 
 namespace longmap {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using testing::RunResult;
 
-class EvalTrajCliTest : public ::testing::Test {
+class EvalTrajCliTest : public testing::CliTest {
  protected:
-  void SetUp() override {
-    const char* bin_dir = std::getenv("LONGMAP_BIN_DIR");
-    ASSERT_NE(bin_dir, nullptr) << "LONGMAP_BIN_DIR must point at the build's bin/";
-    binary_ = std::string(bin_dir) + "/longmap";
-    ASSERT_TRUE(std::filesystem::exists(binary_)) << binary_;
-    dir_ = std::filesystem::temp_directory_path() /
-           ("longmap_eval_traj_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  RunResult Run(const std::string& args) {
-    const std::string out = dir_ / "stdout.txt";
-    const std::string err = dir_ / "stderr.txt";
-    const std::string command =
-        "'" + binary_ + "' eval-traj " + args + " >'" + out + "' 2>'" + err + "'";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = core::ReadFileToString(out).value();
-    result.err = core::ReadFileToString(err).value();
-    return result;
-  }
-
-  static nlohmann::json LastJsonLine(const std::string& out) {
-    std::string text = out;
-    while (!text.empty() && text.back() == '\n') text.pop_back();
-    return nlohmann::json::parse(text.substr(text.rfind('\n') + 1));
-  }
+  RunResult Run(const std::string& args) { return CliTest::Run("eval-traj " + args); }
 
   std::string WriteTrajectory(const std::string& name, const io::Trajectory& trajectory,
                               io::TrajectoryFormat format) {
-    const std::string path = dir_ / name;
+    const std::string path = Path(name);
     EXPECT_TRUE(io::WriteTrajectory(path, trajectory, format).ok());
     return path;
   }
-
-  std::string binary_;
-  std::filesystem::path dir_;
 };
 
 // 3000 poses at 200 Hz (15 s) on a 3D curve with a turning, rolling body.

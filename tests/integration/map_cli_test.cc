@@ -17,34 +17,16 @@
 #include "shared/io/trajectory.h"
 #include "shared/map/consistency.h"
 #include "shared/map/storage.h"
+#include "tests/testing/cli_test.h"
 #include "tests/unit/map/synthetic_map.h"
 
 namespace longmap {
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
+using testing::RunResult;
 
-class MapCliTest : public ::testing::Test {
+class MapCliTest : public testing::CliTest {
  protected:
-  void SetUp() override {
-    const char* bin_dir = std::getenv("LONGMAP_BIN_DIR");
-    ASSERT_NE(bin_dir, nullptr) << "LONGMAP_BIN_DIR must point at the build's bin/";
-    binary_ = std::string(bin_dir) + "/longmap";
-    ASSERT_TRUE(std::filesystem::exists(binary_)) << binary_;
-    dir_ = std::filesystem::temp_directory_path() /
-           ("longmap_map_cli_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
   // Writes a synthetic map and returns its path.
   std::string WriteMap(const std::string& name, uint64_t id_seed, int missions = 1) {
     map::IdGenerator ids(id_seed);
@@ -59,27 +41,6 @@ class MapCliTest : public ::testing::Test {
     return path;
   }
 
-  RunResult Run(const std::string& args) {
-    const std::string out = Path("stdout.txt");
-    const std::string err = Path("stderr.txt");
-    const std::string command = "'" + binary_ + "' " + args + " >'" + out + "' 2>'" + err + "'";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = core::ReadFileToString(out).value();
-    result.err = core::ReadFileToString(err).value();
-    return result;
-  }
-
-  static nlohmann::json LastJsonLine(const std::string& out) {
-    std::string text = out;
-    while (!text.empty() && text.back() == '\n') text.pop_back();
-    const size_t start = text.rfind('\n');
-    return nlohmann::json::parse(start == std::string::npos ? text : text.substr(start + 1));
-  }
-
-  std::string binary_;
-  std::filesystem::path dir_;
 };
 
 TEST_F(MapCliTest, StatsReportsTheMapsCounts) {
