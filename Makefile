@@ -6,7 +6,9 @@ JOBS ?= $(shell nproc)
 # Debian packages the build needs; `make deps` installs whichever are missing.
 DEB_PACKAGES := build-essential cmake pkg-config git \
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev \
-  libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libusb-1.0-0-dev libv4l-dev zlib1g-dev
+  libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libusb-1.0-0-dev libv4l-dev zlib1g-dev \
+  librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev pluginlib-dev \
+  libclass-loader-dev librcpputils-dev
 # CI builds with -Werror.
 CMAKE_ARGS ?= $(if $(filter true,$(CI)),-DLONGMAP_WERROR=ON,)
 

@@ -19,3 +19,5 @@ longmap_add_library(drivers_usb_imu
           usb_imu/motion_module_reader.cc usb_imu/zr300_imu_source.cc
           usb_imu/fisheye_event_matcher.cc
   DEPS longmap::drivers PkgConfig::LIBUSB Threads::Threads)
+
+add_subdirectory(replay)  # ASL / ROS1-bag replay and the recorder

@@ -3,6 +3,7 @@
 add_subdirectory(core)
 add_subdirectory(sensors)
 add_subdirectory(io)
+add_subdirectory(sim)
 add_subdirectory(features)
 add_subdirectory(vio)
 add_subdirectory(map)

@@ -10,6 +10,9 @@ int RunFilterLandmarks(int argc, char** argv);  // filter_landmarks.cc
 int RunRetriangulate(int argc, char** argv);  // retriangulate.cc
 int RunJoin(int argc, char** argv);           // join.cc
 int RunExportTraj(int argc, char** argv);     // export_traj.cc
+int RunSim(int argc, char** argv);            // sim.cc
+int RunDevices(int argc, char** argv);        // devices.cc
+int RunRecord(int argc, char** argv);         // record.cc
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
@@ -21,6 +24,9 @@ const std::vector<Command>& Commands() {
       {"retriangulate", "retriangulate every landmark, then update its quality", RunRetriangulate},
       {"join", "missions of several maps side by side in one map", RunJoin},
       {"export-traj", "a mission's vertex poses as a TUM or EuRoC trajectory", RunExportTraj},
+      {"sim", "simulated datasets: a multi-session city walk, or renders along a trajectory", RunSim},
+      {"devices", "the V4L2 cameras and USB IMUs present, with formats and identities", RunDevices},
+      {"record", "record a live or replayed sensor source to an ASL dataset folder", RunRecord},
   };
   return commands;
 }

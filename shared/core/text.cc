@@ -5,6 +5,14 @@
 
 namespace longmap::core {
 
+std::string FormatDouble(double value) {
+  if (std::isnan(value))
+    return "nan";   // to_chars may print "-nan"; the sign of a NaN means nothing
+  char buffer[32];  // the longest shortest-form double, "-2.2250738585072014e-308", is 24 chars
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
 std::string_view Trim(std::string_view s) {
   const char* kSpace = " \t\r\n";
   const size_t begin = s.find_first_not_of(kSpace);

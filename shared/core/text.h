@@ -18,6 +18,10 @@ std::vector<std::string_view> SplitAndTrim(std::string_view s, char delimiter);
 // Splits on runs of spaces and tabs; empty fields are skipped.
 std::vector<std::string_view> SplitWhitespace(std::string_view s);
 
+// The shortest text that parses back to the same double ("458.654", not "458.65399999999999";
+// "8", "1e-05", "nan", "-inf"): for error messages and for the text files the writers produce.
+std::string FormatDouble(double value);
+
 // Expected<double> with the message "expected a number, got 'x'".
 Expected<double> ParseDouble(std::string_view field);
 Expected<int64_t> ParseInt64(std::string_view field);

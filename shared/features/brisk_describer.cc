@@ -6,7 +6,7 @@
 #include <string>
 
 #include "shared/core/check.h"
-#include "shared/features/format_number.h"
+#include "shared/core/text.h"
 
 namespace longmap::features {
 
@@ -14,12 +14,12 @@ core::Status BriskDescriberOptions::Validate() const {
   if (!(pattern_scale > 0.1f && pattern_scale <= 10.0f)) {
     return core::InvalidArgument(
         "BriskDescriberOptions.pattern_scale: expected in (0.1, 10], got " +
-        internal::FormatNumber(pattern_scale));
+        core::FormatDouble(pattern_scale));
   }
   if (!(keypoint_size_px > 0.0f && keypoint_size_px < 1000.0f)) {
     return core::InvalidArgument(
         "BriskDescriberOptions.keypoint_size_px: expected in (0, 1000) px, got " +
-        internal::FormatNumber(keypoint_size_px));
+        core::FormatDouble(keypoint_size_px));
   }
   return core::Status::Ok();
 }

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "shared/features/feature_prediction.h"
-#include "shared/features/format_number.h"
+#include "shared/core/text.h"
 #include "shared/features/neighbor_grid.h"
 
 namespace longmap::features {
@@ -25,7 +25,7 @@ core::Status FeatureTrackerOptions::Validate() const {
   if (!(min_track_distance_px >= 0.0 && min_track_distance_px < 1e3)) {
     return core::InvalidArgument(
         "FeatureTrackerOptions.min_track_distance_px: expected in [0, 1000) px, got " +
-        internal::FormatNumber(min_track_distance_px));
+        core::FormatDouble(min_track_distance_px));
   }
   return core::Status::Ok();
 }

@@ -6,7 +6,7 @@
 #include <opencv2/features2d.hpp>
 
 #include "shared/core/check.h"
-#include "shared/features/format_number.h"
+#include "shared/core/text.h"
 #include "shared/features/neighbor_grid.h"
 
 namespace longmap::features {
@@ -14,7 +14,7 @@ namespace {
 
 core::Status Invalid(const std::string& field, const std::string& expected, double value) {
   return core::InvalidArgument("GridDetectorOptions." + field + ": expected " + expected +
-                               ", got " + internal::FormatNumber(value));
+                               ", got " + core::FormatDouble(value));
 }
 
 // FAST corners inside `area` (image coordinates). FAST needs a 3-pixel ring around each tested

@@ -6,14 +6,14 @@
 
 #include <opencv2/video/tracking.hpp>
 
-#include "shared/features/format_number.h"
+#include "shared/core/text.h"
 
 namespace longmap::features {
 namespace {
 
 core::Status Invalid(const std::string& field, const std::string& expected, double value) {
   return core::InvalidArgument("KltOptions." + field + ": expected " + expected + ", got " +
-                               internal::FormatNumber(value));
+                               core::FormatDouble(value));
 }
 
 }  // namespace

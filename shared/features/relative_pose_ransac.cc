@@ -10,7 +10,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "shared/features/epipolar.h"
-#include "shared/features/format_number.h"
+#include "shared/core/text.h"
 
 namespace longmap::features {
 namespace {
@@ -104,16 +104,16 @@ core::Status RelativePoseRansacOptions::Validate() const {
     return core::InvalidArgument(
         "RelativePoseRansacOptions.threshold_px: expected in (0, 1000) px, "
         "got " +
-        internal::FormatNumber(threshold_px));
+        core::FormatDouble(threshold_px));
   }
   if (!(confidence > 0.0 && confidence < 1.0)) {
     return core::InvalidArgument("RelativePoseRansacOptions.confidence: expected in (0, 1), got " +
-                                 internal::FormatNumber(confidence));
+                                 core::FormatDouble(confidence));
   }
   if (!(min_translation_support >= 0.0 && min_translation_support <= 1.0)) {
     return core::InvalidArgument(
         "RelativePoseRansacOptions.min_translation_support: expected a fraction in [0, 1], got " +
-        internal::FormatNumber(min_translation_support));
+        core::FormatDouble(min_translation_support));
   }
   if (max_iterations < 1) {
     return core::InvalidArgument("RelativePoseRansacOptions.max_iterations: expected >= 1, got " +

@@ -5,7 +5,7 @@
 
 #include "shared/features/epipolar.h"
 #include "shared/features/feature_prediction.h"
-#include "shared/features/format_number.h"
+#include "shared/core/text.h"
 
 namespace longmap::features {
 namespace {
@@ -30,13 +30,13 @@ core::Status StereoMatcherOptions::Validate() const {
     return core::InvalidArgument(
         "StereoMatcherOptions.depth_prior_m: expected a positive depth in "
         "m, got " +
-        internal::FormatNumber(depth_prior_m));
+        core::FormatDouble(depth_prior_m));
   }
   if (!(max_epipolar_error_px > 0.0 && max_epipolar_error_px < 1e3)) {
     return core::InvalidArgument(
         "StereoMatcherOptions.max_epipolar_error_px: expected in (0, 1000) "
         "px, got " +
-        internal::FormatNumber(max_epipolar_error_px));
+        core::FormatDouble(max_epipolar_error_px));
   }
   return klt.Validate().WithContext("StereoMatcherOptions.klt");
 }
@@ -49,7 +49,7 @@ core::Expected<StereoMatcher> StereoMatcher::Create(const sensors::Camera& left,
   const double baseline_m = T_C1_C0.t().norm();
   if (!(baseline_m >= kMinBaselineM)) {
     return core::InvalidArgument("StereoMatcher: baseline |t_C1_C0| = " +
-                                 internal::FormatNumber(baseline_m) + " m, expected >= 0.001 m");
+                                 core::FormatDouble(baseline_m) + " m, expected >= 0.001 m");
   }
   return StereoMatcher(left, right, T_C1_C0, options);
 }

@@ -202,7 +202,8 @@ core::Status AslDatasetWriter::AddImage(size_t camera_index, core::TimeNs t_ns,
   }
   std::vector<uchar> png;
   try {
-    if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, s.options.png_compression})) {
+    if (!cv::imencode(".png", image, png,
+                      {cv::IMWRITE_PNG_COMPRESSION, s.options.png_compression})) {
       return core::InvalidArgument(what + ": PNG encoding failed");
     }
   } catch (const cv::Exception& e) {
@@ -235,8 +236,8 @@ core::Status AslDatasetWriter::AddImu(const sensors::ImuSample& sample) {
                                  " ns is not finite");
   }
   std::string line = std::to_string(sample.t_ns);
-  for (int i = 0; i < 3; ++i) line += "," + internal::CsvDouble(sample.gyro_radps[i]);
-  for (int i = 0; i < 3; ++i) line += "," + internal::CsvDouble(sample.accel_mps2[i]);
+  for (int i = 0; i < 3; ++i) line += "," + core::FormatDouble(sample.gyro_radps[i]);
+  for (int i = 0; i < 3; ++i) line += "," + core::FormatDouble(sample.accel_mps2[i]);
   const core::Status status = csv.Append(line + "\n");
   if (!status.ok()) {
     s.io_failure = status;

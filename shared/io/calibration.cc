@@ -4,6 +4,7 @@
 
 #include "shared/core/yaml_options.h"
 #include "shared/io/euroc_calibration.h"
+#include "shared/io/euroc_rig_file.h"
 #include "shared/io/kalibr_calibration.h"
 #include "shared/io/maplab_calibration.h"
 
@@ -52,12 +53,20 @@ core::Expected<sensors::Rig> ReadEurocCameraRig(const std::string& camera_path,
 
 const char* CalibrationFormatName(CalibrationFormat format) {
   switch (format) {
-    case CalibrationFormat::kEurocCamera: return "euroc-camera";
-    case CalibrationFormat::kEurocImu: return "euroc-imu";
-    case CalibrationFormat::kKalibrCamchain: return "kalibr-camchain";
-    case CalibrationFormat::kKalibrImu: return "kalibr-imu";
-    case CalibrationFormat::kMaplabNCamera: return "maplab-ncamera";
-    case CalibrationFormat::kMaplabImu: return "maplab-imu";
+    case CalibrationFormat::kEurocCamera:
+      return "euroc-camera";
+    case CalibrationFormat::kEurocImu:
+      return "euroc-imu";
+    case CalibrationFormat::kKalibrCamchain:
+      return "kalibr-camchain";
+    case CalibrationFormat::kKalibrImu:
+      return "kalibr-imu";
+    case CalibrationFormat::kMaplabNCamera:
+      return "maplab-ncamera";
+    case CalibrationFormat::kMaplabImu:
+      return "maplab-imu";
+    case CalibrationFormat::kEurocRigFile:
+      return "euroc-rig-file";
   }
   return "unknown";
 }
@@ -77,13 +86,19 @@ core::Expected<CalibrationFormat> DetectCalibrationFormat(const std::string& pat
     }
     if (root["sigmas"].IsDefined()) return CalibrationFormat::kMaplabImu;
     if (root["cameras"].IsDefined()) return CalibrationFormat::kMaplabNCamera;
+    // Kalibr's cam0 has T_cam_imu and no sensor_type; the whole-rig EuRoC file has both sections
+    // with EuRoC's sensor_type keys.
+    if (IsMap(root, "cam0") && IsMap(root, "imu0") && root["cam0"]["sensor_type"].IsDefined()) {
+      return CalibrationFormat::kEurocRigFile;
+    }
     if (IsMap(root, "cam0")) return CalibrationFormat::kKalibrCamchain;
     if (IsMap(root, "imu0") || root["accelerometer_noise_density"].IsDefined()) {
       return CalibrationFormat::kKalibrImu;
     }
     if (root["sensors"].IsDefined()) {
-      return core::Unsupported(path + ": maplab 2.0 sensor_calibration_file (sensors: [...]) is "
-                                      "not supported; use the 1.x ncamera and imu files");
+      return core::Unsupported(path +
+                               ": maplab 2.0 sensor_calibration_file (sensors: [...]) is "
+                               "not supported; use the 1.x ncamera and imu files");
     }
   } catch (const YAML::Exception& e) {
     return core::ParseError(path + ": " + e.what());
@@ -100,8 +115,10 @@ core::Expected<sensors::ImuCalibration> ReadImuCalibration(const std::string& pa
       LONGMAP_ASSIGN_OR_RETURN(EurocImuYaml imu, ReadEurocImuYaml(path));
       return imu.imu;
     }
-    case CalibrationFormat::kKalibrImu: return ReadKalibrImu(path);
-    case CalibrationFormat::kMaplabImu: return ReadMaplabImu(path);
+    case CalibrationFormat::kKalibrImu:
+      return ReadKalibrImu(path);
+    case CalibrationFormat::kMaplabImu:
+      return ReadMaplabImu(path);
     default:
       return core::InvalidArgument(path + ": expected an IMU calibration, got a " +
                                    CalibrationFormatName(format) + " file");
@@ -113,8 +130,9 @@ core::Expected<sensors::Rig> ReadRigCalibration(const std::string& camera_path,
   std::error_code ec;
   if (fs::is_directory(camera_path, ec)) {
     if (!imu_path.empty()) {
-      return core::InvalidArgument(camera_path + ": an ASL folder carries its IMU calibration "
-                                                 "(imu0/sensor.yaml); got the IMU file " +
+      return core::InvalidArgument(camera_path +
+                                   ": an ASL folder carries its IMU calibration "
+                                   "(imu0/sensor.yaml); got the IMU file " +
                                    imu_path + " as well");
     }
     LONGMAP_ASSIGN_OR_RETURN(const std::string mav0, ResolveMav0Folder(camera_path));
@@ -122,6 +140,14 @@ core::Expected<sensors::Rig> ReadRigCalibration(const std::string& camera_path,
   }
   LONGMAP_ASSIGN_OR_RETURN(const CalibrationFormat format, DetectCalibrationFormat(camera_path));
   if (format == CalibrationFormat::kEurocCamera) return ReadEurocCameraRig(camera_path, imu_path);
+  if (format == CalibrationFormat::kEurocRigFile) {
+    if (!imu_path.empty()) {
+      return core::InvalidArgument(camera_path +
+                                   ": holds its IMU section (imu0:); got the IMU file " + imu_path +
+                                   " as well");
+    }
+    return ReadEurocRigFile(camera_path);
+  }
   if (format != CalibrationFormat::kKalibrCamchain && format != CalibrationFormat::kMaplabNCamera) {
     return core::InvalidArgument(camera_path + ": expected a camera calibration, got a " +
                                  CalibrationFormatName(format) + " file");

@@ -1,26 +1,18 @@
 #include "shared/io/calibration_yaml.h"
 
 #include <charconv>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <system_error>
 
 #include <Eigen/Geometry>
 
 namespace longmap::io::internal {
 
-std::string CsvDouble(double value) {
-  char buffer[64];
-  // Without a precision, to_chars gives the shortest text that parses back to the same double.
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  LONGMAP_CHECK(ec == std::errc(), "to_chars of a double cannot overflow 64 chars");
-  return std::string(buffer, end);
-}
-
 std::string YamlDouble(double value) {
   LONGMAP_CHECK(std::isfinite(value), "calibration values are validated finite before writing");
   // -0.0 (from negating a zero translation) would print as "-0.0": same value, noisier file.
-  std::string text = CsvDouble(value == 0.0 ? 0.0 : value);
+  std::string text = core::FormatDouble(value == 0.0 ? 0.0 : value);
   const size_t exponent = text.find('e');
   if (text.find('.') == std::string::npos) {
     text.insert(exponent == std::string::npos ? text.size() : exponent, ".0");
@@ -64,12 +56,12 @@ std::string YamlString(const std::string& value) {
   }
   // Text that a YAML reader would take for a number, a boolean or null must be quoted.
   if (plain) {
-    const bool numeric_start = (value[0] >= '0' && value[0] <= '9') || value[0] == '-' ||
-                               value[0] == '.';
-    static const char* kReserved[] = {"true", "false", "yes", "no",  "on",   "off", "null",
-                                      "True", "False", "Yes", "No",  "On",   "Off", "Null",
-                                      "TRUE", "FALSE", "YES", "NO",  "ON",   "OFF", "NULL",
-                                      "y",    "n",     "Y",   "N",   "~"};
+    const bool numeric_start =
+        (value[0] >= '0' && value[0] <= '9') || value[0] == '-' || value[0] == '.';
+    static const char* kReserved[] = {"true", "false", "yes", "no", "on", "off", "null",
+                                      "True", "False", "Yes", "No", "On", "Off", "Null",
+                                      "TRUE", "FALSE", "YES", "NO", "ON", "OFF", "NULL",
+                                      "y",    "n",     "Y",   "N",  "~"};
     bool reserved = false;
     for (const char* word : kReserved) reserved = reserved || value == word;
     if (!numeric_start && !reserved) return value;
@@ -111,10 +103,9 @@ core::Expected<core::SE3> PoseFromRowMajor(const std::vector<double>& values,
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   const double orthonormality_error = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
   if (orthonormality_error > 1e-4 || R.determinant() < 0.0) {
-    return core::InvalidArgument(where + ": key '" + what +
-                                 "' rotation block is not a rotation (|R^T R - I| = " +
-                                 ShortDouble(orthonormality_error) +
-                                 ", det = " + ShortDouble(R.determinant()) + ")");
+    return core::InvalidArgument(
+        where + ": key '" + what + "' rotation block is not a rotation (|R^T R - I| = " +
+        ShortDouble(orthonormality_error) + ", det = " + ShortDouble(R.determinant()) + ")");
   }
   return core::SE3::FromMatrix(T);
 }

@@ -11,6 +11,7 @@
 
 #include "shared/core/se3.h"
 #include "shared/core/status.h"
+#include "shared/core/text.h"
 #include "shared/core/yaml_options.h"
 #include "shared/sensors/camera.h"
 
@@ -19,8 +20,6 @@ namespace longmap::io::internal {
 // Shortest text that parses back to the same double, always with a '.' so that YAML 1.1 readers
 // (PyYAML, which Kalibr uses) see a float: 1e-05 -> "1.0e-05", 20 -> "20.0".
 std::string YamlDouble(double value);
-// Shortest round-trip text, for csv fields ("0", "-0.0991347", "1e-05").
-std::string CsvDouble(double value);
 // Three significant digits, for measured discrepancies in messages ("0.0123").
 std::string ShortDouble(double value);
 // A flow list "[a, b, c]" of YamlDouble values.

@@ -53,18 +53,18 @@ core::Expected<EurocCameraYaml> ReadEurocCameraYaml(const std::string& path) {
     reader.Fail("sensor_type", "must be 'camera', got '" + sensor_type + "'");
   }
   if (reader.Has("rate_hz") && !(rate_hz > 0.0 && std::isfinite(rate_hz))) {
-    reader.Fail("rate_hz", "must be a positive number, got " + internal::CsvDouble(rate_hz));
+    reader.Fail("rate_hz", "must be a positive number, got " + core::FormatDouble(rate_hz));
   }
   if (reader.Has("resolution") && resolution.size() != 2) {
-    reader.Fail("resolution", "must be [width, height], got " +
-                                  std::to_string(resolution.size()) + " numbers");
+    reader.Fail("resolution",
+                "must be [width, height], got " + std::to_string(resolution.size()) + " numbers");
   }
   if (reader.Has("camera_model") && camera_model != "pinhole") {
     reader.Fail("camera_model", "must be 'pinhole', got '" + camera_model + "'");
   }
   if (reader.Has("intrinsics") && intrinsics.size() != 4) {
-    reader.Fail("intrinsics", "must be [fu, fv, cu, cv], got " +
-                                  std::to_string(intrinsics.size()) + " numbers");
+    reader.Fail("intrinsics",
+                "must be [fu, fv, cu, cv], got " + std::to_string(intrinsics.size()) + " numbers");
   }
   sensors::CameraModelType type = sensors::CameraModelType::kPinholeRadtan;
   size_t num_coefficients = 4;
@@ -76,13 +76,13 @@ core::Expected<EurocCameraYaml> ReadEurocCameraYaml(const std::string& path) {
     type = sensors::CameraModelType::kFov;
     num_coefficients = 1;
   } else if (reader.Has("distortion_model")) {
-    reader.Fail("distortion_model", "must be radial-tangential, equidistant or fov, got '" +
-                                        distortion_model + "'");
+    reader.Fail("distortion_model",
+                "must be radial-tangential, equidistant or fov, got '" + distortion_model + "'");
   }
   if (reader.Has("distortion_coefficients") && coefficients.size() != num_coefficients) {
-    reader.Fail("distortion_coefficients",
-                "must have " + std::to_string(num_coefficients) + " numbers for " +
-                    distortion_model + ", got " + std::to_string(coefficients.size()));
+    reader.Fail("distortion_coefficients", "must have " + std::to_string(num_coefficients) +
+                                               " numbers for " + distortion_model + ", got " +
+                                               std::to_string(coefficients.size()));
   }
   LONGMAP_RETURN_IF_ERROR(reader.Finish());
 
@@ -91,10 +91,10 @@ core::Expected<EurocCameraYaml> ReadEurocCameraYaml(const std::string& path) {
       internal::PoseFromRowMajor(T_BS, internal::Where(path, root["T_BS"]), "T_BS"));
   std::vector<double> params = intrinsics;
   params.insert(params.end(), coefficients.begin(), coefficients.end());
-  LONGMAP_ASSIGN_OR_RETURN(sensors::Camera camera,
-                           internal::CreateCamera(type, resolution[0], resolution[1],
-                                                  std::move(params),
-                                                  KeyWhere(path, root, "intrinsics")));
+  LONGMAP_ASSIGN_OR_RETURN(
+      sensors::Camera camera,
+      internal::CreateCamera(type, resolution[0], resolution[1], std::move(params),
+                             KeyWhere(path, root, "intrinsics")));
   return EurocCameraYaml{std::move(camera), T_B_S, rate_hz, core::SecondsToNs(timeshift_s)};
 }
 
@@ -128,9 +128,15 @@ core::Status WriteEurocCameraYaml(const std::string& path, const sensors::RigCam
   const std::vector<double>& params = model.params();
   const char* distortion_model = "radial-tangential";
   switch (model.type()) {
-    case sensors::CameraModelType::kPinholeRadtan: distortion_model = "radial-tangential"; break;
-    case sensors::CameraModelType::kPinholeEquidistant: distortion_model = "equidistant"; break;
-    case sensors::CameraModelType::kFov: distortion_model = "fov"; break;
+    case sensors::CameraModelType::kPinholeRadtan:
+      distortion_model = "radial-tangential";
+      break;
+    case sensors::CameraModelType::kPinholeEquidistant:
+      distortion_model = "equidistant";
+      break;
+    case sensors::CameraModelType::kFov:
+      distortion_model = "fov";
+      break;
   }
   std::string text;
   text += "# General sensor definitions.\n";
@@ -141,18 +147,18 @@ core::Status WriteEurocCameraYaml(const std::string& path, const sensors::RigCam
   text += "  data: " + internal::YamlMatrix4Data(camera.T_I_C.Matrix(), 9) + "\n";
   text += "\n# Camera specific definitions.\n";
   text += "rate_hz: " + RateText(camera.rate_hz) + "\n";
-  text += "resolution: [" + std::to_string(model.width()) + ", " +
-          std::to_string(model.height()) + "]\n";
+  text += "resolution: [" + std::to_string(model.width()) + ", " + std::to_string(model.height()) +
+          "]\n";
   text += "camera_model: pinhole\n";
   text += "intrinsics: " + internal::YamlDoubleList({params.begin(), params.begin() + 4}) +
           " #fu, fv, cu, cv\n";
   text += std::string("distortion_model: ") + distortion_model + "\n";
-  text += "distortion_coefficients: " +
-          internal::YamlDoubleList({params.begin() + 4, params.end()}) + "\n";
+  text +=
+      "distortion_coefficients: " + internal::YamlDoubleList({params.begin() + 4, params.end()}) +
+      "\n";
   if (time_offset_ns != 0) {
     text += "\n# longmap: camera-IMU time offset in seconds, t_imu = t_cam + shift (Kalibr).\n";
-    text += "timeshift_cam_imu: " + internal::YamlDouble(core::NsToSeconds(time_offset_ns)) +
-            "\n";
+    text += "timeshift_cam_imu: " + internal::YamlDouble(core::NsToSeconds(time_offset_ns)) + "\n";
   }
   return core::WriteFileAtomically(path, text);
 }
@@ -183,7 +189,8 @@ core::Expected<std::string> ResolveMav0Folder(const std::string& root) {
   if (fs::is_directory(root + "/mav0", ec)) return root + "/mav0";
   if (fs::is_directory(root + "/cam0", ec) || fs::is_directory(root + "/imu0", ec)) return root;
   if (!fs::is_directory(root, ec)) return core::NotFound(root + ": no such folder");
-  return core::NotFound(root + ": not an ASL dataset (no mav0/ folder, and no cam0/ or imu0/ in it)");
+  return core::NotFound(root +
+                        ": not an ASL dataset (no mav0/ folder, and no cam0/ or imu0/ in it)");
 }
 
 core::Expected<sensors::Rig> ReadEurocRig(const std::string& mav0_dir) {
@@ -204,8 +211,8 @@ core::Expected<sensors::Rig> ReadEurocRig(const std::string& mav0_dir) {
       rig.time_offset_ns = camera.time_offset_ns;
     } else if (camera.time_offset_ns != rig.time_offset_ns) {
       return core::InvalidArgument(path + ": key 'timeshift_cam_imu' is " +
-                                   std::to_string(camera.time_offset_ns) +
-                                   " ns but cam0 has " + std::to_string(rig.time_offset_ns) +
+                                   std::to_string(camera.time_offset_ns) + " ns but cam0 has " +
+                                   std::to_string(rig.time_offset_ns) +
                                    " ns; a rig has one camera-IMU time offset");
     }
     rig.cameras.push_back(

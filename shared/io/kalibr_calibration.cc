@@ -72,8 +72,8 @@ KalibrCameraFields ReadCameraFields(core::YamlOptionsReader& cam, const std::str
              "must be [fu, fv, cu, cv], got " + std::to_string(f.intrinsics.size()) + " numbers");
   }
   if (cam.Has("resolution") && f.resolution.size() != 2) {
-    cam.Fail("resolution", "must be [width, height], got " +
-                               std::to_string(f.resolution.size()) + " numbers");
+    cam.Fail("resolution",
+             "must be [width, height], got " + std::to_string(f.resolution.size()) + " numbers");
   }
   size_t num_coefficients = 4;
   if (f.distortion_model == "radtan") {
@@ -109,9 +109,12 @@ std::string RowsText(const Eigen::Matrix4d& T) {
 
 const char* KalibrDistortionName(sensors::CameraModelType type) {
   switch (type) {
-    case sensors::CameraModelType::kPinholeRadtan: return "radtan";
-    case sensors::CameraModelType::kPinholeEquidistant: return "equidistant";
-    case sensors::CameraModelType::kFov: return "fov";
+    case sensors::CameraModelType::kPinholeRadtan:
+      return "radtan";
+    case sensors::CameraModelType::kPinholeEquidistant:
+      return "equidistant";
+    case sensors::CameraModelType::kFov:
+      return "fov";
   }
   return "radtan";
 }
@@ -161,8 +164,8 @@ core::Expected<sensors::Rig> ReadKalibrCamchain(const std::string& path) {
     } else if (offset_ns != rig.time_offset_ns) {
       return core::InvalidArgument(
           internal::Where(path, cam_node["timeshift_cam_imu"]) + ": key '" + key_prefix +
-          "timeshift_cam_imu' is " + internal::CsvDouble(f.timeshift_s) + " s but cam0 has " +
-          internal::CsvDouble(fields[0].timeshift_s) + " s; a rig has one camera-IMU time offset");
+          "timeshift_cam_imu' is " + core::FormatDouble(f.timeshift_s) + " s but cam0 has " +
+          core::FormatDouble(fields[0].timeshift_s) + " s; a rig has one camera-IMU time offset");
     }
     std::vector<double> params = f.intrinsics;
     params.insert(params.end(), f.coefficients.begin(), f.coefficients.end());
@@ -229,17 +232,16 @@ core::Status WriteKalibrCamchain(const std::string& path, const sensors::Rig& ri
       text += "  T_cn_cnm1:\n" + RowsText(T_cn_cnm1.Matrix());
     }
     text += "  camera_model: pinhole\n";
-    text += "  distortion_coeffs: " +
-            internal::YamlDoubleList({params.begin() + 4, params.end()}) + "\n";
-    text += std::string("  distortion_model: ") + KalibrDistortionName(camera.camera.type()) +
+    text += "  distortion_coeffs: " + internal::YamlDoubleList({params.begin() + 4, params.end()}) +
             "\n";
-    text += "  intrinsics: " + internal::YamlDoubleList({params.begin(), params.begin() + 4}) +
-            "\n";
+    text += std::string("  distortion_model: ") + KalibrDistortionName(camera.camera.type()) + "\n";
+    text +=
+        "  intrinsics: " + internal::YamlDoubleList({params.begin(), params.begin() + 4}) + "\n";
     text += "  resolution: [" + std::to_string(camera.camera.width()) + ", " +
             std::to_string(camera.camera.height()) + "]\n";
     text += "  rostopic: " + internal::YamlString("/" + camera.label + "/image_raw") + "\n";
-    text += "  timeshift_cam_imu: " +
-            internal::YamlDouble(core::NsToSeconds(rig.time_offset_ns)) + "\n";
+    text += "  timeshift_cam_imu: " + internal::YamlDouble(core::NsToSeconds(rig.time_offset_ns)) +
+            "\n";
   }
   return core::WriteFileAtomically(path, text);
 }

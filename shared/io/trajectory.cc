@@ -243,12 +243,7 @@ core::Expected<std::vector<StampedPose>> ParseEuroc(const std::vector<Line>& lin
   return poses;
 }
 
-// Shortest text that reads back to the same double.
-void AppendNumber(std::string& out, double value) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  out.append(buffer, result.ptr);
-}
+void AppendNumber(std::string& out, double value) { out += core::FormatDouble(value); }
 
 void AppendVector(std::string& out, const Eigen::Vector3d& v, char separator) {
   for (int i = 0; i < 3; ++i) {

@@ -6,12 +6,10 @@
 #include <span>
 
 #include "shared/core/check.h"
-#include "shared/sensors/format_double.h"
+#include "shared/core/text.h"
 
 namespace longmap::sensors {
 namespace {
-
-using internal::FormatDouble;
 
 constexpr std::array<const char*, 8> kRadtanParamNames = {"fx", "fy", "cx", "cy",
                                                           "k1", "k2", "p1", "p2"};
@@ -37,8 +35,8 @@ std::string DistortionText(CameraModelType type, const std::vector<double>& para
   std::string text;
   for (size_t i = 4; i < params.size(); ++i) {
     if (!text.empty()) text += ", ";
-    text +=
-        std::string(CameraParamName(type, static_cast<int>(i))) + " = " + FormatDouble(params[i]);
+    text += std::string(CameraParamName(type, static_cast<int>(i))) + " = " +
+            core::FormatDouble(params[i]);
   }
   return text;
 }
@@ -101,27 +99,28 @@ core::Expected<Camera> Camera::Create(CameraModelType type, int width, int heigh
   for (int i = 0; i < num_params; ++i) {
     if (!std::isfinite(params[i])) {
       return core::InvalidArgument(prefix + "parameter " + CameraParamName(type, i) + " = " +
-                                   FormatDouble(params[i]) + ": expected a finite number");
+                                   core::FormatDouble(params[i]) + ": expected a finite number");
     }
   }
   for (int i = 0; i < 2; ++i) {
     if (!(params[i] > 0.0)) {
       return core::InvalidArgument(prefix + "parameter " + CameraParamName(type, i) + " = " +
-                                   FormatDouble(params[i]) + ": expected > 0");
+                                   core::FormatDouble(params[i]) + ": expected > 0");
     }
   }
   const std::array<int, 2> size = {width, height};
   for (int i = 0; i < 2; ++i) {
     const double c = params[2 + i];
     if (!(c >= -0.5 && c < size[i] - 0.5)) {
-      return core::InvalidArgument(
-          prefix + "principal point " + CameraParamName(type, 2 + i) + " = " + FormatDouble(c) +
-          ": expected inside the image, in [-0.5, " + FormatDouble(size[i] - 0.5) + ")");
+      return core::InvalidArgument(prefix + "principal point " + CameraParamName(type, 2 + i) +
+                                   " = " + core::FormatDouble(c) +
+                                   ": expected inside the image, in [-0.5, " +
+                                   core::FormatDouble(size[i] - 0.5) + ")");
     }
   }
 
   if (type == CameraModelType::kFov && !(params[4] > 0.0 && params[4] < std::numbers::pi)) {
-    return core::InvalidArgument(prefix + "parameter w = " + FormatDouble(params[4]) +
+    return core::InvalidArgument(prefix + "parameter w = " + core::FormatDouble(params[4]) +
                                  ": expected in (0, pi)");
   }
 
@@ -149,11 +148,11 @@ core::Expected<Camera> Camera::Create(CameraModelType type, int width, int heigh
     Eigen::Vector2d uv;
     if (!camera.Unproject(corner, &bearing) || !camera.Project(bearing, &uv) ||
         !((uv - corner).norm() <= kCornerRoundTripTolerancePx)) {
-      return core::InvalidArgument(prefix + "distortion " + DistortionText(type, camera.params_) +
-                                   " is not invertible at image corner (" +
-                                   FormatDouble(corner.x()) + ", " + FormatDouble(corner.y()) +
-                                   "): the lens model folds back or ends inside the " +
-                                   std::to_string(width) + "x" + std::to_string(height) + " image");
+      return core::InvalidArgument(
+          prefix + "distortion " + DistortionText(type, camera.params_) +
+          " is not invertible at image corner (" + core::FormatDouble(corner.x()) + ", " +
+          core::FormatDouble(corner.y()) + "): the lens model folds back or ends inside the " +
+          std::to_string(width) + "x" + std::to_string(height) + " image");
     }
   }
   return camera;

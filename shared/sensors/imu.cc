@@ -4,16 +4,14 @@
 #include <string>
 
 #include "shared/core/check.h"
-#include "shared/sensors/format_double.h"
+#include "shared/core/text.h"
 
 namespace longmap::sensors {
 namespace {
 
-using internal::FormatDouble;
-
 core::Status CheckPositive(const std::string& context, const char* field, double value) {
   if (std::isfinite(value) && value > 0.0) return core::Status::Ok();
-  return core::InvalidArgument(context + field + " = " + FormatDouble(value) +
+  return core::InvalidArgument(context + field + " = " + core::FormatDouble(value) +
                                ": expected a finite number > 0");
 }
 
@@ -40,15 +38,15 @@ core::Status ImuCalibration::Validate() const {
 
 double WhiteNoiseSigma(double noise_density, double rate_hz) {
   LONGMAP_CHECK(noise_density >= 0.0 && rate_hz > 0.0,
-                "WhiteNoiseSigma(" + FormatDouble(noise_density) + ", " + FormatDouble(rate_hz) +
-                    "): needs density >= 0 and rate > 0");
+                "WhiteNoiseSigma(" + core::FormatDouble(noise_density) + ", " +
+                    core::FormatDouble(rate_hz) + "): needs density >= 0 and rate > 0");
   return noise_density * std::sqrt(rate_hz);
 }
 
 double RandomWalkStepSigma(double random_walk, double dt_s) {
   LONGMAP_CHECK(random_walk >= 0.0 && dt_s > 0.0,
-                "RandomWalkStepSigma(" + FormatDouble(random_walk) + ", " + FormatDouble(dt_s) +
-                    "): needs random walk >= 0 and dt > 0");
+                "RandomWalkStepSigma(" + core::FormatDouble(random_walk) + ", " +
+                    core::FormatDouble(dt_s) + "): needs random walk >= 0 and dt > 0");
   return random_walk * std::sqrt(dt_s);
 }
 

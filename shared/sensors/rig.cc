@@ -2,12 +2,10 @@
 
 #include <cmath>
 
-#include "shared/sensors/format_double.h"
+#include "shared/core/text.h"
 
 namespace longmap::sensors {
 namespace {
-
-using internal::FormatDouble;
 
 // How far |q|, R^T R and det R may be from 1, I and 1. SE3 normalizes its quaternion, so anything
 // above rounding is a zero or non-finite quaternion (a zero one still yields R = I in Eigen's
@@ -15,7 +13,8 @@ using internal::FormatDouble;
 constexpr double kRotationTolerance = 1e-9;
 
 std::string VectorText(const Eigen::Vector3d& v) {
-  return "(" + FormatDouble(v.x()) + ", " + FormatDouble(v.y()) + ", " + FormatDouble(v.z()) + ")";
+  return "(" + core::FormatDouble(v.x()) + ", " + core::FormatDouble(v.y()) + ", " +
+         core::FormatDouble(v.z()) + ")";
 }
 
 core::Status CheckExtrinsics(const std::string& context, const core::SE3& T_I_C) {
@@ -30,10 +29,10 @@ core::Status CheckExtrinsics(const std::string& context, const core::SE3& T_I_C)
       !(orthogonality_error <= kRotationTolerance) ||
       !(std::abs(det - 1.0) <= kRotationTolerance)) {
     const Eigen::Quaterniond& q = T_I_C.q();
-    return core::InvalidArgument(context +
-                                 "T_I_C rotation (quaternion w x y z = " + FormatDouble(q.w()) +
-                                 " " + FormatDouble(q.x()) + " " + FormatDouble(q.y()) + " " +
-                                 FormatDouble(q.z()) + ") is not a proper rotation");
+    return core::InvalidArgument(
+        context + "T_I_C rotation (quaternion w x y z = " + core::FormatDouble(q.w()) + " " +
+        core::FormatDouble(q.x()) + " " + core::FormatDouble(q.y()) + " " +
+        core::FormatDouble(q.z()) + ") is not a proper rotation");
   }
   return core::Status::Ok();
 }
@@ -58,7 +57,7 @@ core::Status Rig::Validate() const {
     }
     const std::string cam_context = context + "camera '" + cam.label + "': ";
     if (!(std::isfinite(cam.rate_hz) && cam.rate_hz > 0.0)) {
-      return core::InvalidArgument(cam_context + "rate_hz = " + FormatDouble(cam.rate_hz) +
+      return core::InvalidArgument(cam_context + "rate_hz = " + core::FormatDouble(cam.rate_hz) +
                                    ": expected a finite number > 0");
     }
     LONGMAP_RETURN_IF_ERROR(CheckExtrinsics(cam_context, cam.T_I_C));

@@ -1,5 +1,8 @@
 #include "shared/core/text.h"
 
+#include <cmath>
+#include <limits>
+
 #include <gtest/gtest.h>
 
 namespace longmap::core {
@@ -12,6 +15,18 @@ TEST(Text, SplitAndTrimKeepsEmptyFields) {
   EXPECT_EQ(f[1], "b");
   EXPECT_EQ(f[2], "");
   EXPECT_EQ(f[3], "c");
+}
+
+TEST(Text, FormatDoubleIsShortestRoundTrip) {
+  EXPECT_EQ(FormatDouble(458.654), "458.654");
+  EXPECT_EQ(FormatDouble(8.0), "8");
+  EXPECT_EQ(FormatDouble(1e-5), "1e-05");
+  EXPECT_EQ(FormatDouble(-0.0991347), "-0.0991347");
+  EXPECT_EQ(FormatDouble(std::nan("")), "nan");
+  EXPECT_EQ(FormatDouble(-std::numeric_limits<double>::infinity()), "-inf");
+  for (const double v : {0.1, 1.0 / 3.0, 6.02214076e23, 2.2250738585072014e-308, -1e300}) {
+    EXPECT_EQ(ParseDouble(FormatDouble(v)).value(), v) << FormatDouble(v);
+  }
 }
 
 TEST(Text, SplitWhitespaceSkipsRuns) {

@@ -46,6 +46,58 @@ TEST_F(CalibrationTest, DetectsEveryFormat) {
   EXPECT_EQ(*DetectCalibrationFormat(dir_.Join("results-imu.yaml")), CalibrationFormat::kKalibrImu);
 }
 
+// The whole-rig EuRoC file (config/sensors/*.yaml): one file, camera and IMU sections.
+constexpr const char* kRigFile = R"(cam0:
+  sensor_type: camera
+  T_BS: {rows: 4, cols: 4, data: [0, 0, 1, 0.1, -1, 0, 0, 0.05, 0, -1, 0, 0, 0, 0, 0, 1]}
+  rate_hz: 20
+  resolution: [640, 480]
+  camera_model: pinhole
+  intrinsics: [400, 401, 320, 240]
+  distortion_model: equidistant
+  distortion_coefficients: [0.01, -0.002, 0.0, 0.0]
+imu0:
+  sensor_type: imu
+  T_BS: {rows: 4, cols: 4, data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}
+  rate_hz: 200
+  gyroscope_noise_density: 1.0e-4
+  gyroscope_random_walk: 2.0e-5
+  accelerometer_noise_density: 2.0e-3
+  accelerometer_random_walk: 3.0e-3
+)";
+
+TEST_F(CalibrationTest, ReadsTheWholeRigFile) {
+  const std::string path = dir_.Join("bench_rig.yaml");
+  WriteText(path, kRigFile);
+  EXPECT_EQ(*DetectCalibrationFormat(path), CalibrationFormat::kEurocRigFile);
+  const core::Expected<sensors::Rig> rig = ReadRigCalibration(path);
+  ASSERT_TRUE(rig.ok()) << rig.status().ToString();
+  EXPECT_EQ(rig->label, "bench_rig");
+  ASSERT_EQ(rig->cameras.size(), 1u);
+  EXPECT_EQ(rig->cameras[0].camera.type(), sensors::CameraModelType::kPinholeEquidistant);
+  EXPECT_EQ(rig->cameras[0].camera.width(), 640);
+  EXPECT_DOUBLE_EQ(rig->cameras[0].T_I_C.t().x(), 0.1);
+  // z of the camera is x of the body.
+  EXPECT_NEAR(
+      (rig->cameras[0].T_I_C.R() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(), 0.0,
+      1e-12);
+  EXPECT_DOUBLE_EQ(rig->imu.rate_hz, 200.0);
+  EXPECT_DOUBLE_EQ(rig->imu.noise.accel_random_walk, 3.0e-3);
+
+  const core::Expected<sensors::Rig> twice = ReadRigCalibration(path, dir_.Join("kalibr_imu.yaml"));
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.status().message().find("holds its IMU section"), std::string::npos);
+
+  std::string shifted = kRigFile;
+  const std::string identity = "data: [1, 0, 0, 0,";
+  shifted.replace(shifted.find(identity), identity.size(), "data: [1, 0, 0, 0.2,");
+  WriteText(path, shifted);
+  const core::Expected<sensors::Rig> offset = ReadRigCalibration(path);
+  ASSERT_FALSE(offset.ok());
+  EXPECT_NE(offset.status().message().find("'imu0.T_BS' must be the identity"), std::string::npos)
+      << offset.status().message();
+}
+
 TEST_F(CalibrationTest, ReadsTheSameRigFromEveryFormat) {
   const std::vector<std::pair<std::string, std::string>> inputs = {
       {"asl", ""},
@@ -100,8 +152,9 @@ TEST_F(CalibrationTest, RejectsWhatIsNotARigCalibration) {
   format = DetectCalibrationFormat(maplab2);
   ASSERT_FALSE(format.ok());
   EXPECT_EQ(format.status().message(),
-            maplab2 + ": maplab 2.0 sensor_calibration_file (sensors: [...]) is not supported; "
-                      "use the 1.x ncamera and imu files");
+            maplab2 +
+                ": maplab 2.0 sensor_calibration_file (sensors: [...]) is not supported; "
+                "use the 1.x ncamera and imu files");
 
   const std::string broken = dir_.Join("broken.yaml");
   WriteText(broken, "cam0:\n  intrinsics: [1, 2\n");

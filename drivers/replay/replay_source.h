@@ -1,0 +1,140 @@
+#pragma once
+
+// A recorded session (ReplayData: an ASL folder or a ROS1 bag) as a live SensorSource. Every
+// camera frame and every IMU sample is delivered once, merged into one stream in recording-time
+// order (ties: IMU before cameras, cameras by index, so a frame's IMU samples are already there).
+//
+// Pacing. rate R > 0: the item recorded at t is published at the host deadline
+//     deadline(t) = host0 + (t - t0) / R
+// where (t0, host0) are the first item's recording time and the host time at which it was
+// published. Deadlines are absolute (clock_nanosleep TIMER_ABSTIME through ReplayClock), so a
+// late wake-up never delays the items after it, and a slow sink makes items late without
+// shifting the schedule (ReplayTiming says by how much). rate 0: no sleeping at all; the sink's
+// own speed paces the replay (each sink call returns before the next item goes out).
+//
+// Stamps. With restamp_to_host, each item carries the host CLOCK_MONOTONIC time it is published
+// at, taken from the schedule rather than read after the wake-up, so the recording's relative
+// timing survives exactly: stamp = deadline(t) for R > 0, host0 + (t - t0) for R = 0 (the
+// recording shifted onto the host clock). Otherwise items keep their recording times.
+// RecordingTimeNs() maps a stamp back (ground-truth scoring needs the recording's clock).
+//
+// Threads: a prefetch thread loads images ahead (at most prefetch_frames per camera, so memory is
+// bounded and disk reads do not jitter delivery), and a publisher thread merges, sleeps and calls
+// the sink, for every stream: sink calls are never concurrent. A frame that fails to load is
+// skipped, counted as a drop and an error of its camera, and named in last_error.
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "drivers/replay/replay_clock.h"
+#include "drivers/replay/replay_data.h"
+#include "drivers/sensor_source.h"
+
+namespace longmap::drivers::replay {
+
+struct ReplayOptions {
+  // Speed factor: 1 = as recorded, 20 = twenty times faster; 0 = as fast as the sink takes it.
+  double rate = 1.0;
+  // Stamps on the host clock (see above), else the recording's own times.
+  bool restamp_to_host = true;
+  int prefetch_frames = 4;  // images loaded ahead, per camera (>= 1)
+  // Longest single sleep (ns): Stop() is noticed within this.
+  core::TimeNs max_sleep_slice_ns = 20 * core::kNsPerMillisecond;
+  // A paced item published later than this behind its deadline counts as late (ns).
+  core::TimeNs late_threshold_ns = 5 * core::kNsPerMillisecond;
+
+  core::Status Validate() const;
+};
+
+// Delivery timing of a paced replay (rate > 0), measured on the ReplayClock.
+struct ReplayTiming {
+  uint64_t paced = 0;                 // items published against a deadline
+  uint64_t late = 0;                  // published more than late_threshold_ns after it
+  double mean_lateness_ns = 0.0;      // mean of (publication time - deadline), >= 0
+  core::TimeNs max_lateness_ns = 0;
+  uint64_t prefetch_stalls = 0;       // the publisher had to wait for an image still loading
+};
+
+class ReplaySource final : public SensorSource {
+ public:
+  // `clock` (not owned, may be null for CLOCK_MONOTONIC) must outlive the source. The options
+  // must be valid (LONGMAP_CHECK: validate them at the boundary).
+  ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions options,
+               ReplayClock* clock = nullptr);
+  ~ReplaySource() override;
+
+  // A replay runs once: Start after Stop is a FailedPrecondition.
+  core::Status Start(SensorSink* sink) override;
+  void Stop() override;
+  void Reconnect() override {}  // a recording cannot be unplugged
+  // Streams: the rig's camera labels, then the IMU's label.
+  std::vector<StreamStatus> Status() const override;
+
+  // End of data: every item has been delivered or skipped.
+  bool finished() const { return finished_.load(std::memory_order_acquire); }
+  // Waits (real time) for finished(); false on timeout.
+  bool WaitUntilFinished(core::TimeNs timeout_ns) const;
+
+  // The recording time of a delivered stamp and back; nullopt before the first publication.
+  std::optional<core::TimeNs> RecordingTimeNs(core::TimeNs stamp_ns) const;
+  std::optional<core::TimeNs> StampNs(core::TimeNs recording_ns) const;
+
+  ReplayTiming timing() const;
+  const ReplayData& data() const { return *data_; }
+  const ReplayOptions& options() const { return options_; }
+
+ private:
+  struct Loaded {
+    size_t index = 0;
+    core::Expected<ReplayImage> image = core::NotFound("not loaded");
+  };
+  enum class Pick { kNone, kImu, kCamera, kWait };
+
+  void PrefetchLoop();
+  void PublishLoop();
+  // Under mutex_: drops unusable heads, then chooses the earliest item.
+  Pick ChooseNext(size_t* camera);
+  bool SleepUntil(core::TimeNs deadline_ns);  // false if stopped
+  core::TimeNs Deadline(core::TimeNs t_ns) const;
+  void Deliver(const sensors::ImuSample& sample, core::TimeNs stamp_ns);
+  void Deliver(size_t camera, size_t index, core::TimeNs t_ns, const cv::Mat& gray,
+               core::TimeNs stamp_ns);
+  // Tells the sink about health changes since the last call; mutex_ must not be held.
+  void NotifyHealthChanges();
+  void SetAllHealth(StreamHealth health);
+  void Finish();
+
+  std::unique_ptr<ReplayData> data_;
+  ReplayOptions options_;
+  MonotonicReplayClock monotonic_;
+  ReplayClock* clock_;
+  SensorSink* sink_ = nullptr;
+  std::thread prefetch_thread_;
+  std::thread publish_thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> finished_{false};
+  bool started_ = false;
+
+  mutable std::mutex mutex_;  // guards everything below
+  mutable std::condition_variable changed_;
+  std::vector<std::deque<Loaded>> loaded_;  // per camera, in index order
+  std::vector<size_t> next_load_;           // per camera
+  std::vector<size_t> next_deliver_;        // per camera
+  std::vector<core::TimeNs> last_t_ns_;     // per camera, recording time of the last delivery
+  size_t next_imu_ = 0;
+  bool anchored_ = false;
+  core::TimeNs t0_ns_ = 0;
+  core::TimeNs host0_ns_ = 0;
+  std::vector<StreamStatus> streams_;  // cameras, then the IMU
+  std::vector<StreamHealth> notified_health_;  // as last told to the sink
+  ReplayTiming timing_;
+  double lateness_sum_ns_ = 0.0;
+};
+
+}  // namespace longmap::drivers::replay

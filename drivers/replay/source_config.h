@@ -1,0 +1,92 @@
+#pragma once
+
+// The source config of `longmap record` (and of anything else that needs "a source named by a
+// yaml file"): which source, where its data or devices are, and the rig calibration. Keys are
+// strict (core::YamlOptionsReader): an unknown or ill-typed key is an error naming file, line and
+// key. Relative paths are relative to the config file's folder.
+//
+//   source: asl                 # asl | rosbag | live
+//   replay:                     # asl and rosbag
+//     rate: 1.0                 #   speed factor; 0 = as fast as the consumer takes it
+//     restamp_to_host: true     #   stamps on the host clock, else the recording's times
+//     prefetch_frames: 4        #   images loaded ahead per camera
+//   asl:
+//     path: MH_01_easy          #   the folder holding mav0/ (its calibration is used)
+//   rosbag:
+//     path: MH_01_easy.bag
+//     calibration: ../config/sensors/euroc.yaml   # a bag has none
+//     calibration_imu: ""       #   the IMU file, for two-file formats (Kalibr, maplab)
+//     image_topics: [/cam0/image_raw, /cam1/image_raw]   # camera i = topic i
+//     imu_topic: /imu0
+//   live:
+//     calibration: ../config/sensors/zr300.yaml
+//     calibration_imu: ""
+//     cameras:                  # one per rig camera, matched by label
+//       - label: cam0
+//         usb_id: "8086:0ad0"   #   vendor:product; or device: /dev/video0 for a non-USB camera
+//         port: ""              #   USB port path "2-1.3"; "" = any
+//         serial: ""
+//         interface: -1         #   bInterfaceNumber; -1 = any
+//         fps: 30               #   default: the rig's rate_hz
+//         num_buffers: 4
+//         exposure_control: zr300_xu   # v4l2 | zr300_xu
+//         exposure: -1          #   device units; -1 keeps the device's setting
+//         gain: -1
+//     imu:
+//       type: zr300             #   zr300 | none
+//       port: ""                #   USB port path of the 0ad0 device; "" = the first found
+//
+// Calibration files: anything io::ReadRigCalibration reads, e.g. the whole-rig EuRoC files of
+// config/sensors/ (shared/io/euroc_rig_file.h).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "drivers/replay/replay_source.h"
+#include "drivers/replay/rosbag_replay_data.h"
+#include "drivers/sensor_source.h"
+#include "drivers/usb_imu/motion_module_reader.h"
+#include "drivers/v4l2/v4l2_camera.h"
+#include "shared/core/status.h"
+#include "shared/sensors/rig.h"
+
+namespace longmap::drivers::replay {
+
+enum class SourceType { kAsl, kRosbag, kLive };
+const char* SourceTypeName(SourceType type);  // "asl", "rosbag", "live"
+
+struct SourceConfig {
+  std::string config_path;  // the file it was read from, for messages
+  SourceType type = SourceType::kAsl;
+  ReplayOptions replay;
+  std::string path;  // asl folder or bag file
+  RosbagTopics topics;
+  std::string calibration;      // rosbag and live
+  std::string calibration_imu;  // optional second file
+  std::vector<v4l2::V4l2CameraOptions> cameras;  // live; camera_index from the rig label
+  bool zr300_imu = false;                         // live
+  usb_imu::MotionModuleOptions imu;               // live
+};
+
+core::Expected<SourceConfig> ReadSourceConfig(const std::string& path);
+
+// A source built from a config, with whatever it needs kept alive alongside it.
+class OpenedSource {
+ public:
+  virtual ~OpenedSource() = default;
+  virtual SensorSource& source() = 0;
+  virtual const sensors::Rig& rig() const = 0;
+  // The replay source, or null for live devices.
+  virtual ReplaySource* replay() = 0;
+  // A one-line description: "ASL folder /data/MH_01 at rate 0", "live: cam0 8086:0ad0 + zr300".
+  virtual std::string Describe() const = 0;
+};
+
+// Opens the data (replay) or prepares the devices (live: they are opened on Start, and an absent
+// device is not an error, see SensorSource::Start). `clock` is for replay pacing (null: the host's
+// CLOCK_MONOTONIC).
+core::Expected<std::unique_ptr<OpenedSource>> OpenSource(const SourceConfig& config,
+                                                         ReplayClock* clock = nullptr);
+
+}  // namespace longmap::drivers::replay
