@@ -31,6 +31,13 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# longmapd (daemon/): iceoryx for the threads' topics, Cyclone DDS for the outputs (its
+# idlc-generated types are C, hence the language), libsystemd for sd_notify.
+enable_language(C)
+find_package(iceoryx_posh CONFIG REQUIRED)
+find_package(CycloneDDS CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 # Compile options shared by every longmap target, kept out of CMAKE_CXX_FLAGS on purpose.
 add_library(longmap_build_options INTERFACE)
@@ -68,6 +75,8 @@ endfunction()
 add_subdirectory(shared)
 add_subdirectory(drivers)
 add_subdirectory(mapper)
+add_subdirectory(daemon)
+add_subdirectory(systemd)
 
 if(LONGMAP_BUILD_TESTS OR LONGMAP_BUILD_BENCHMARKS)
   enable_testing()

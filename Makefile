@@ -8,7 +8,9 @@ DEB_PACKAGES := build-essential cmake pkg-config git \
   libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev \
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libusb-1.0-0-dev libv4l-dev zlib1g-dev \
   librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev pluginlib-dev \
-  libclass-loader-dev librcpputils-dev
+  libclass-loader-dev librcpputils-dev \
+  iceoryx libiceoryx-posh-dev libiceoryx-hoofs-dev libiceoryx-binding-c-dev libacl1-dev cyclonedds-dev cyclonedds-tools \
+  libsystemd-dev systemd coinor-libcbc-dev jq
 # CI builds with -Werror.
 CMAKE_ARGS ?= $(if $(filter true,$(CI)),-DLONGMAP_WERROR=ON,)
 
@@ -36,13 +38,12 @@ test: deps
 	$(MAKE) build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
 
+# Simulate a 4-session city, ingest three sessions, build and summarize the map, replay the fourth
+# through longmapd (tests/demo/run_demo.sh). Outputs and the JSON report land in $(DEMO_DIR).
+DEMO_DIR ?= out/demo
 demo: deps
 	$(MAKE) build
-	@echo "make demo will: simulate a 4-session city (one session 'months later'), ingest three"
-	@echo "sessions, build and summarize a multi-session map, then replay the fourth session through"
-	@echo "longmapd and report localized fraction, false positives, ATE and latency."
-	@echo "Not available yet: the simulator ([sim]) and the pipeline behind it are not built." >&2
-	@exit 1
+	tests/demo/run_demo.sh $(BUILD_DIR) $(DEMO_DIR)
 
 clean:
 	rm -rf $(BUILD_DIR)

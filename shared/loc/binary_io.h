@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -52,10 +53,14 @@ class BinaryWriter {
   }
   // Writes the element count (uint64) and the elements.
   template <typename T>
-  core::Status Array(const std::vector<T>& values) {
+  core::Status Array(std::span<const T> values) {
     static_assert(std::is_trivially_copyable_v<T>);
     LONGMAP_RETURN_IF_ERROR(Scalar<uint64_t>(values.size()));
     return Bytes(values.data(), values.size() * sizeof(T));
+  }
+  template <typename T>
+  core::Status Array(const std::vector<T>& values) {
+    return Array(std::span<const T>(values));
   }
   core::Status Bytes(const void* data, size_t size);
   // Appends the checksum and renames the file into place.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <functional>
 
 #include "shared/loc/binary_io.h"
 
@@ -20,6 +19,25 @@ constexpr int kMaxWordsPerHalf = 256;    // the heap packs word ranks in 16 bits
 uint64_t PackCell(float cost, int i, int j) {
   return (static_cast<uint64_t>(std::bit_cast<uint32_t>(cost)) << 32) |
          (static_cast<uint64_t>(i) << 16) | static_cast<uint64_t>(j);
+}
+
+bool AllFinite(std::span<const float> values) {
+  // A float is inf or NaN iff its exponent bits are all ones; adding one to the exponent field
+  // then carries into the sign bit. Branch-free integer OR, so it vectorizes (73M floats at
+  // paper scale).
+  uint32_t bad = 0;
+  for (float v : values) bad |= ((std::bit_cast<uint32_t>(v) & 0x7F800000u) + 0x00800000u) & 0x80000000u;
+  return bad == 0;
+}
+
+core::Status CheckCellOffsets(std::span<const uint32_t> offsets, uint64_t num_entries) {
+  if (offsets.front() != 0 || offsets.back() != num_entries) {
+    return core::Corrupt("must start at 0 and end at the entry count " + std::to_string(num_entries));
+  }
+  for (size_t c = 0; c + 1 < offsets.size(); ++c) {
+    if (offsets[c + 1] < offsets[c]) return core::Corrupt("decreasing at cell " + std::to_string(c));
+  }
+  return core::Status::Ok();
 }
 
 }  // namespace
@@ -97,26 +115,30 @@ core::Expected<InvertedMultiIndex> InvertedMultiIndex::Build(DescriptorProjectio
   // Counting sort into cells: one pass to size them, one to place.
   const size_t num_cells = static_cast<size_t>(options.num_words) * options.num_words;
   std::vector<uint32_t> cell_of(n);
-  index.cell_offsets_.assign(num_cells + 1, 0);
+  std::vector<uint32_t> offsets(num_cells + 1, 0);
   for (size_t i = 0; i < n; ++i) {
     cell_of[i] = index.CellOf(projected.data() + i * dim);
-    ++index.cell_offsets_[cell_of[i] + 1];
+    ++offsets[cell_of[i] + 1];
   }
-  for (size_t c = 0; c < num_cells; ++c) index.cell_offsets_[c + 1] += index.cell_offsets_[c];
-  std::vector<uint32_t> cursor(index.cell_offsets_.begin(), index.cell_offsets_.end() - 1);
-  index.descriptors_.resize(n);
-  index.observation_.resize(n);
-  index.landmark_.resize(n);
-  index.keyframe_.resize(n);
-  index.projected_.resize(n * dim);
+  for (size_t c = 0; c < num_cells; ++c) offsets[c + 1] += offsets[c];
+  std::vector<uint32_t> cursor(offsets.begin(), offsets.end() - 1);
+  std::vector<Descriptor> descriptors(n);
+  std::vector<uint32_t> observation(n), landmark(n), keyframe(n);
+  std::vector<float> cell_projected(n * dim);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t slot = cursor[cell_of[i]]++;
-    index.descriptors_[slot] = database.descriptors[i];
-    index.observation_[slot] = static_cast<uint32_t>(i);
-    index.landmark_[slot] = database.landmark_of[i];
-    index.keyframe_[slot] = database.keyframe_of[i];
-    std::copy_n(projected.data() + i * dim, dim, index.projected_.data() + static_cast<size_t>(slot) * dim);
+    descriptors[slot] = database.descriptors[i];
+    observation[slot] = static_cast<uint32_t>(i);
+    landmark[slot] = database.landmark_of[i];
+    keyframe[slot] = database.keyframe_of[i];
+    std::copy_n(projected.data() + i * dim, dim, cell_projected.data() + static_cast<size_t>(slot) * dim);
   }
+  index.cell_offsets_ = PodArray<uint32_t>(std::move(offsets));
+  index.descriptors_ = PodArray<Descriptor>(std::move(descriptors));
+  index.observation_ = PodArray<uint32_t>(std::move(observation));
+  index.landmark_ = PodArray<uint32_t>(std::move(landmark));
+  index.keyframe_ = PodArray<uint32_t>(std::move(keyframe));
+  index.projected_ = PodArray<float>(std::move(cell_projected));
   index.BuildDerived();
   return index;
 }
@@ -160,33 +182,32 @@ void InvertedMultiIndex::CollectCandidates(const float* projected,
   const auto& d2 = s->word_distances[1];
   const auto& o1 = s->word_order[0];
   const auto& o2 = s->word_order[1];
-  s->popped.assign(static_cast<size_t>(l) * l, 0);
-  s->heap.clear();
-  s->cells.clear();
-  auto push = [&](int i, int j) {
-    s->heap.push_back(PackCell(d1[o1[i]] + d2[o2[j]], i, j));
-    std::push_heap(s->heap.begin(), s->heap.end(), std::greater<>());
-  };
-  // Phase 1: the first max_cells non-empty cells in multi-sequence order. Emptiness comes from
-  // the occupancy bitmap (K^2 bits, 125 kB for K = 1000: cache-resident), so the many empty cells
-  // near a query cost no trip to memory.
-  push(0, 0);
-  while (!s->heap.empty()) {
-    std::pop_heap(s->heap.begin(), s->heap.end(), std::greater<>());
-    const uint64_t top = s->heap.back();
-    s->heap.pop_back();
-    const int i = static_cast<int>((top >> 16) & 0xFFFF);
-    const int j = static_cast<int>(top & 0xFFFF);
-    s->popped[static_cast<size_t>(i) * l + j] = 1;
-    const uint32_t cell = static_cast<uint32_t>(o1[i]) * static_cast<uint32_t>(k_words) + static_cast<uint32_t>(o2[j]);
-    if ((occupied_[cell >> 6] >> (cell & 63)) & 1u) {
-      s->cells.push_back(cell);
-      __builtin_prefetch(&cell_offsets_[cell]);
-      if (static_cast<int>(s->cells.size()) >= options.max_cells) break;
+  // Phase 1: the max_cells cheapest non-empty cells among the l x l pairs of nearest words,
+  // cheapest first: exactly the first max_cells non-empty cells of the multi-sequence order
+  // (which pops cells in increasing d1(i) + d2(j), ties by rank, as the packed keys sort here).
+  // Costing all l^2 pairs and selecting beats the priority queue: l^2 = 256 adds and bit tests
+  // (the K^2-bit occupancy map, 125 kB for K = 1000, is cache-resident) against a heap pop and
+  // up to two pushes per visited cell, and most visited cells are empty.
+  auto& keys = s->heap;
+  keys.clear();
+  for (int i = 0; i < l; ++i) {
+    const uint32_t row = static_cast<uint32_t>(o1[i]) * static_cast<uint32_t>(k_words);
+    const float cost_i = d1[o1[i]];
+    for (int j = 0; j < l; ++j) {
+      const uint32_t cell = row + static_cast<uint32_t>(o2[j]);
+      if ((occupied_[cell >> 6] >> (cell & 63)) & 1u) keys.push_back(PackCell(cost_i + d2[o2[j]], i, j));
     }
-    // Multi-sequence rule: a neighbour enters the queue once its other predecessor is popped.
-    if (i + 1 < l && (j == 0 || s->popped[static_cast<size_t>(i + 1) * l + (j - 1)])) push(i + 1, j);
-    if (j + 1 < l && (i == 0 || s->popped[static_cast<size_t>(i - 1) * l + (j + 1)])) push(i, j + 1);
+  }
+  const size_t num_cells = std::min(keys.size(), static_cast<size_t>(options.max_cells));
+  if (num_cells < keys.size()) std::nth_element(keys.begin(), keys.begin() + num_cells, keys.end());
+  std::sort(keys.begin(), keys.begin() + num_cells);
+  s->cells.clear();
+  for (size_t c = 0; c < num_cells; ++c) {
+    const int i = static_cast<int>((keys[c] >> 16) & 0xFFFF);
+    const int j = static_cast<int>(keys[c] & 0xFFFF);
+    const uint32_t cell = static_cast<uint32_t>(o1[i]) * static_cast<uint32_t>(k_words) + static_cast<uint32_t>(o2[j]);
+    s->cells.push_back(cell);
+    __builtin_prefetch(&cell_offsets_[cell]);
   }
   // Phase 2: their entry ranges, up to the candidate budget. The offsets were prefetched above,
   // so the cache misses overlap instead of queueing one behind the other.
@@ -310,12 +331,12 @@ core::Status InvertedMultiIndex::Save(const std::string& path) const {
   LONGMAP_RETURN_IF_ERROR(w.Scalar<int32_t>(num_words()));
   LONGMAP_RETURN_IF_ERROR(w.Array(codebooks_[0].centers_soa()));
   LONGMAP_RETURN_IF_ERROR(w.Array(codebooks_[1].centers_soa()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(cell_offsets_));
-  LONGMAP_RETURN_IF_ERROR(w.Array(descriptors_));
-  LONGMAP_RETURN_IF_ERROR(w.Array(observation_));
-  LONGMAP_RETURN_IF_ERROR(w.Array(landmark_));
-  LONGMAP_RETURN_IF_ERROR(w.Array(keyframe_));
-  LONGMAP_RETURN_IF_ERROR(w.Array(projected_));
+  LONGMAP_RETURN_IF_ERROR(w.Array(cell_offsets_.span()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(descriptors_.span()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(observation_.span()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(landmark_.span()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(keyframe_.span()));
+  LONGMAP_RETURN_IF_ERROR(w.Array(projected_.span()));
   return w.Commit();
 }
 
@@ -351,30 +372,112 @@ core::Expected<InvertedMultiIndex> InvertedMultiIndex::Load(const std::string& p
     index.codebooks_[half] = Codebook(index.half_dimension_[half], words, std::move(soa));
   }
   const uint64_t num_cells = static_cast<uint64_t>(words) * words;
-  LONGMAP_RETURN_IF_ERROR(r.Array("cell_offsets", &index.cell_offsets_, num_cells + 1));
-  LONGMAP_RETURN_IF_ERROR(r.Array("descriptors", &index.descriptors_));
-  const uint64_t n = index.descriptors_.size();
-  LONGMAP_RETURN_IF_ERROR(r.Array("observations", &index.observation_, n));
-  LONGMAP_RETURN_IF_ERROR(r.Array("landmarks", &index.landmark_, n));
-  LONGMAP_RETURN_IF_ERROR(r.Array("keyframes", &index.keyframe_, n));
-  LONGMAP_RETURN_IF_ERROR(r.Array("projected", &index.projected_, n * rows));
+  std::vector<uint32_t> offsets, observation, landmark, keyframe;
+  std::vector<Descriptor> descriptors;
+  std::vector<float> projected;
+  LONGMAP_RETURN_IF_ERROR(r.Array("cell_offsets", &offsets, num_cells + 1));
+  LONGMAP_RETURN_IF_ERROR(r.Array("descriptors", &descriptors));
+  const uint64_t n = descriptors.size();
+  LONGMAP_RETURN_IF_ERROR(r.Array("observations", &observation, n));
+  LONGMAP_RETURN_IF_ERROR(r.Array("landmarks", &landmark, n));
+  LONGMAP_RETURN_IF_ERROR(r.Array("keyframes", &keyframe, n));
+  LONGMAP_RETURN_IF_ERROR(r.Array("projected", &projected, n * rows));
   LONGMAP_RETURN_IF_ERROR(r.Finish());
   // Structural checks after the checksum: a file that passes it was written by Save, so these
   // catch only a writer bug or a deliberately forged file, but the query code relies on them.
-  if (index.cell_offsets_.front() != 0 || index.cell_offsets_.back() != n) {
-    return r.Error("cell_offsets", "must start at 0 and end at the entry count " + std::to_string(n));
-  }
-  for (size_t c = 0; c < num_cells; ++c) {
-    if (index.cell_offsets_[c + 1] < index.cell_offsets_[c]) {
-      return r.Error("cell_offsets", "decreasing at cell " + std::to_string(c));
-    }
+  if (const core::Status valid = CheckCellOffsets(offsets, n); !valid.ok()) {
+    return r.Error("cell_offsets", valid.message());
   }
   if (!matrix.allFinite()) return r.Error("projection", "contains non-finite values");
-  if (!std::all_of(index.projected_.begin(), index.projected_.end(),
-                   [](float v) { return std::isfinite(v); })) {
-    return r.Error("projected", "contains non-finite values");
-  }
+  if (!AllFinite(projected)) return r.Error("projected", "contains non-finite values");
   index.projection_ = DescriptorProjection(std::move(matrix));
+  index.cell_offsets_ = PodArray<uint32_t>(std::move(offsets));
+  index.descriptors_ = PodArray<Descriptor>(std::move(descriptors));
+  index.observation_ = PodArray<uint32_t>(std::move(observation));
+  index.landmark_ = PodArray<uint32_t>(std::move(landmark));
+  index.keyframe_ = PodArray<uint32_t>(std::move(keyframe));
+  index.projected_ = PodArray<float>(std::move(projected));
+  index.BuildDerived();
+  return index;
+}
+
+MultiIndexArrays InvertedMultiIndex::arrays() const {
+  MultiIndexArrays a;
+  a.codebook_soa[0] = codebooks_[0].centers_soa();
+  a.codebook_soa[1] = codebooks_[1].centers_soa();
+  a.cell_offsets = cell_offsets_.span();
+  a.descriptors = descriptors_.span();
+  a.observations = observation_.span();
+  a.landmarks = landmark_.span();
+  a.keyframes = keyframe_.span();
+  a.projected = projected_.span();
+  return a;
+}
+
+core::Expected<InvertedMultiIndex> InvertedMultiIndex::FromArrays(
+    DescriptorProjection projection, int num_words, const MultiIndexArrays& a,
+    uint64_t num_landmarks, uint64_t num_keyframes, std::shared_ptr<const void> keeper) {
+  const int dim = projection.dimension();
+  if (dim < 2) return core::InvalidArgument("projection: expected >= 2 rows, got " + std::to_string(dim));
+  if (num_words < 1 || num_words > kMaxWords) {
+    return core::InvalidArgument("num_words: expected 1..4096, got " + std::to_string(num_words));
+  }
+  InvertedMultiIndex index;
+  index.half_dimension_[0] = dim / 2;
+  index.half_dimension_[1] = dim - dim / 2;
+  auto size_error = [](const char* name, uint64_t expected, uint64_t got) {
+    return core::InvalidArgument(std::string(name) + ": expected " + std::to_string(expected) +
+                                 " elements, got " + std::to_string(got));
+  };
+  for (int half = 0; half < 2; ++half) {
+    const char* name = half == 0 ? "codebook_1" : "codebook_2";
+    const uint64_t expected = static_cast<uint64_t>(index.half_dimension_[half]) * num_words;
+    if (a.codebook_soa[half].size() != expected) return size_error(name, expected, a.codebook_soa[half].size());
+    if (!AllFinite(a.codebook_soa[half])) return core::InvalidArgument(std::string(name) + ": non-finite values");
+    index.codebooks_[half] = Codebook(index.half_dimension_[half], num_words,
+                                      std::vector<float>(a.codebook_soa[half].begin(), a.codebook_soa[half].end()));
+  }
+  const uint64_t num_cells = static_cast<uint64_t>(num_words) * num_words;
+  const uint64_t n = a.descriptors.size();
+  if (n > 0xFFFFFFFFull) return core::InvalidArgument("descriptors: more than 2^32 entries");
+  if (a.cell_offsets.size() != num_cells + 1) return size_error("cell_offsets", num_cells + 1, a.cell_offsets.size());
+  if (a.observations.size() != n) return size_error("observations", n, a.observations.size());
+  if (a.landmarks.size() != n) return size_error("landmarks", n, a.landmarks.size());
+  if (a.keyframes.size() != n) return size_error("keyframes", n, a.keyframes.size());
+  if (a.projected.size() != n * dim) return size_error("projected", n * dim, a.projected.size());
+  if (const core::Status valid = CheckCellOffsets(a.cell_offsets, n); !valid.ok()) {
+    return core::InvalidArgument("cell_offsets: " + valid.message());
+  }
+  // Each observation exactly once: the entries are a permutation of the database.
+  std::vector<uint64_t> seen((n + 63) / 64, 0);
+  for (size_t e = 0; e < n; ++e) {
+    const uint32_t o = a.observations[e];
+    if (o >= n || ((seen[o >> 6] >> (o & 63)) & 1u)) {
+      return core::InvalidArgument("observations: entry " + std::to_string(e) + " names observation " +
+                                   std::to_string(o) + (o >= n ? ", out of range" : " a second time"));
+    }
+    seen[o >> 6] |= 1ull << (o & 63);
+  }
+  for (size_t e = 0; e < n; ++e) {
+    if (a.landmarks[e] >= num_landmarks) {
+      return core::InvalidArgument("landmarks: entry " + std::to_string(e) + ": landmark " +
+                                   std::to_string(a.landmarks[e]) + " >= " + std::to_string(num_landmarks) +
+                                   " landmarks");
+    }
+    if (a.keyframes[e] >= num_keyframes) {
+      return core::InvalidArgument("keyframes: entry " + std::to_string(e) + ": keyframe " +
+                                   std::to_string(a.keyframes[e]) + " >= " + std::to_string(num_keyframes) +
+                                   " keyframes");
+    }
+  }
+  if (!AllFinite(a.projected)) return core::InvalidArgument("projected: non-finite values");
+  index.projection_ = std::move(projection);
+  index.cell_offsets_ = PodArray<uint32_t>(a.cell_offsets, keeper);
+  index.descriptors_ = PodArray<Descriptor>(a.descriptors, keeper);
+  index.observation_ = PodArray<uint32_t>(a.observations, keeper);
+  index.landmark_ = PodArray<uint32_t>(a.landmarks, keeper);
+  index.keyframe_ = PodArray<uint32_t>(a.keyframes, keeper);
+  index.projected_ = PodArray<float>(a.projected, std::move(keeper));
   index.BuildDerived();
   return index;
 }

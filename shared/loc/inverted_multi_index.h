@@ -8,10 +8,10 @@
 // one sequential read.
 //
 // A query ranks the words of each half by distance, then visits cells in increasing
-// d1(i) + d2(j) with the multi-sequence algorithm (a priority queue over the two sorted word
-// lists; cell (i, j) is pushed once both (i - 1, j) and (i, j - 1) have been popped, so the queue
-// stays small), until enough candidates or non-empty cells are collected. An occupancy bitmap
-// skips empty cells without touching memory, and the offsets and entries of the chosen cells are
+// d1(i) + d2(j), the multi-sequence order, until enough candidates or non-empty cells are
+// collected. With the few nearest words per half used here (16), costing all 16 x 16 pairs and
+// selecting the cheapest non-empty ones gives the same order as the multi-sequence priority
+// queue at a fraction of its cost. An occupancy bitmap skips empty cells without touching memory, and the offsets and entries of the chosen cells are
 // prefetched together, so a query pays roughly one memory latency instead of one per cell. Candidates are then
 // ranked and the k best kept:
 //  - kHamming (default): by Hamming distance on the raw 512 bits. The 10-D projection keeps only
@@ -21,6 +21,7 @@
 //  - kProjectedL2: by L2 in the projected space, as maplab does.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@
 #include "shared/loc/descriptor_projection.h"
 #include "shared/loc/kmeans.h"
 #include "shared/loc/localization_database.h"
+#include "shared/loc/pod_array.h"
 
 namespace longmap::loc {
 
@@ -67,13 +69,24 @@ struct MultiIndexScratch {
   std::vector<float> word_distances[2];
   std::vector<int> word_order[2];
   std::vector<uint64_t> word_heap;   // packed (distance, word) while selecting words
-  std::vector<uint64_t> heap;        // packed (cost, i, j), see the .cc
-  std::vector<uint8_t> popped;       // words_per_half^2 flags
+  std::vector<uint64_t> heap;        // packed (cost, i, j) of non-empty cells, see the .cc
   std::vector<uint32_t> cells;       // non-empty cells to visit, in order
   std::vector<uint32_t> candidates;  // [begin, end) entry ranges
   std::vector<uint16_t> hamming;
   std::vector<std::pair<float, uint32_t>> ranked;
   std::vector<float> projected;
+};
+
+// The stored arrays of an index, as InvertedMultiIndex::arrays() exposes them and FromArrays()
+// takes them (a localization map file holds them as sections). Entries are in cell order.
+struct MultiIndexArrays {
+  std::span<const float> codebook_soa[2];   // half_dimension[h] x num_words, dimension-major
+  std::span<const uint32_t> cell_offsets;   // num_words^2 + 1
+  std::span<const Descriptor> descriptors;  // per entry
+  std::span<const uint32_t> observations;   // per entry: index in the database built from
+  std::span<const uint32_t> landmarks;      // per entry
+  std::span<const uint32_t> keyframes;      // per entry
+  std::span<const float> projected;         // entries x projection dimension
 };
 
 class InvertedMultiIndex {
@@ -105,6 +118,18 @@ class InvertedMultiIndex {
   double OccupiedCellFraction() const;
   uint32_t LargestCell() const;
 
+  // Views of the stored arrays, valid while the index lives.
+  MultiIndexArrays arrays() const;
+  // An index over arrays stored elsewhere (a memory-mapped file kept alive by `keeper`); the
+  // spans are used in place, not copied. Checks every size against num_words and the projection,
+  // that offsets start at 0, never decrease and end at the entry count, that observations are
+  // < entries, landmarks < num_landmarks, keyframes < num_keyframes and floats finite; errors
+  // name the array ("cell_offsets: decreasing at cell 17").
+  static core::Expected<InvertedMultiIndex> FromArrays(DescriptorProjection projection, int num_words,
+                                                       const MultiIndexArrays& arrays,
+                                                       uint64_t num_landmarks, uint64_t num_keyframes,
+                                                       std::shared_ptr<const void> keeper);
+
   // File format (binary_io.h container, magic "LMIMI", version 1): projection rows and matrix,
   // words K, the two codebooks (SoA float32), entry count N, cell offsets (K^2 + 1 uint32), then
   // per entry in cell order: descriptor (64 B), observation, landmark, keyframe (uint32), the
@@ -122,14 +147,14 @@ class InvertedMultiIndex {
   DescriptorProjection projection_;
   Codebook codebooks_[2];
   int half_dimension_[2] = {0, 0};
-  std::vector<uint32_t> cell_offsets_;   // K^2 + 1
+  PodArray<uint32_t> cell_offsets_;      // K^2 + 1
   std::vector<uint64_t> occupied_;       // K^2 bits: cell non-empty (derived, not stored)
   uint64_t landmark_bound_ = 0;          // 1 + the largest landmark index (derived)
-  std::vector<Descriptor> descriptors_;  // entries in cell order
-  std::vector<uint32_t> observation_;
-  std::vector<uint32_t> landmark_;
-  std::vector<uint32_t> keyframe_;
-  std::vector<float> projected_;         // entries x dimension
+  PodArray<Descriptor> descriptors_;     // entries in cell order
+  PodArray<uint32_t> observation_;
+  PodArray<uint32_t> landmark_;
+  PodArray<uint32_t> keyframe_;
+  PodArray<float> projected_;            // entries x dimension
 };
 
 }  // namespace longmap::loc

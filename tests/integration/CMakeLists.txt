@@ -11,3 +11,29 @@ longmap_add_test(record_replay_cli_test record_replay_cli_test.cc ../unit/driver
   LIBS longmap::drivers_record nlohmann_json::nlohmann_json)
 target_compile_definitions(record_replay_cli_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(record_replay_cli_test longmap)
+# longmapd end to end with its own iox-roudi: RESOURCE_LOCK "iceoryx" (tests/unit/daemon), and
+# RUN_SERIAL: a real-time replay that shares its two cores with another test would drop frames
+# for reasons that are not the daemon's.
+add_executable(daemon_replay_test daemon_replay_test.cc)
+target_link_libraries(daemon_replay_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(daemon_replay_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(daemon_replay_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_dependencies(daemon_replay_test longmapd longmap)
+gtest_discover_tests(daemon_replay_test DISCOVERY_TIMEOUT 60
+                     PROPERTIES RESOURCE_LOCK iceoryx RUN_SERIAL TRUE TIMEOUT 600
+                                ENVIRONMENT "LONGMAP_BIN_DIR=${CMAKE_BINARY_DIR}/bin")
+target_compile_definitions(daemon_replay_test PRIVATE
+  LONGMAP_TEST_DATA_DIR="${CMAKE_BINARY_DIR}/tests/data")
+longmap_add_test(ingest_cli_test ingest_cli_test.cc LIBS longmap::io nlohmann_json::nlohmann_json)
+add_dependencies(ingest_cli_test longmap)
+longmap_add_test(build_cli_test build_cli_test.cc LIBS nlohmann_json::nlohmann_json)
+add_dependencies(build_cli_test longmap)
+longmap_add_test(posegraph_cli_test posegraph_cli_test.cc
+  LIBS longmap::mapper nlohmann_json::nlohmann_json)
+add_dependencies(posegraph_cli_test longmap)
+longmap_add_test(optimize_cli_test optimize_cli_test.cc
+  LIBS longmap_synthetic_vi_map longmap::map nlohmann_json::nlohmann_json)
+add_dependencies(optimize_cli_test longmap)
+longmap_add_test(localize_cli_test localize_cli_test.cc
+  LIBS longmap::map longmap_synthetic_map nlohmann_json::nlohmann_json)
+add_dependencies(localize_cli_test longmap)

@@ -7,3 +7,5 @@ longmap_add_test(vio_test
   factor_jacobians_test.cc imu_preintegration_test.cc initialization_test.cc marginalization_test.cc
   visual_bootstrap_test.cc vio_estimator_test.cc
   LIBS longmap::vio longmap_vio_synthetic)
+longmap_add_test(vio_frontend_test visual_frontend_test.cc ../features/textured_scene.cc
+  LIBS longmap::vio opencv_imgproc)

@@ -1,0 +1,82 @@
+#pragma once
+
+// The `--report FILE.json` of longmapd, written on exit (SIGTERM or end of replay), atomically.
+// Keys (issue #8):
+//   frames_in          synchronized frames the sensor thread published
+//   frames_processed   frames VIO finished
+//   frames_dropped     frames lost between sensor and VIO (queue overflow; sequence gaps)
+//   poses_published    DDS poses written
+//   localized_fraction poses published while localized, over all poses after the first
+//                      localization (0 when never localized)
+//   latency_ms         frame publication -> DDS pose publication {count p50 p90 p99 max mean}
+//   stages             the same per stage: driver_to_vio (queueing), vio (tracking + estimator),
+//                      output (odometry -> DDS write), localization_query (BRISK + query)
+//   ate                ATE of the published poses against the dataset's ground truth, when present
+//   ...                plus counters of every queue, the fusion, VIO and the replay.
+
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/latency_stats.h"
+#include "daemon/t_g_m_fusion.h"
+#include "shared/core/status.h"
+
+namespace longmap::daemon {
+
+struct AteSummary {
+  std::string frame;      // "map" (localized poses) or "odom" (VIO poses)
+  std::string alignment;  // "se3": rigid alignment onto the ground truth first;
+                          // "map_ground_truth": as published, through the map's T_W_G
+  size_t poses = 0;
+  double rmse_m = 0.0;
+  double mean_m = 0.0;
+  double median_m = 0.0;
+  double max_m = 0.0;
+};
+
+struct DaemonReport {
+  uint64_t frames_in = 0;
+  uint64_t frames_processed = 0;
+  uint64_t frames_dropped = 0;
+  uint64_t imu_batches_dropped = 0;
+  uint64_t odometry_dropped = 0;   // at the output thread
+  uint64_t keyframes_skipped = 0;  // query candidates replaced by newer ones (by design)
+  uint64_t localization_results_dropped = 0;
+  uint64_t sync_unmatched_frames = 0;  // camera frames without a stereo partner
+  uint64_t poses_published = 0;
+  uint64_t poses_localized = 0;  // published while localized
+  uint64_t poses_after_first_localization = 0;
+  uint64_t vio_tracking_frames = 0;
+  uint64_t vio_resets = 0;
+  uint64_t localization_queries = 0;
+  uint64_t localization_successes = 0;  // the localizer found a pose
+  uint64_t map_reloads = 0;
+  uint64_t map_reloads_rejected = 0;
+  FusionCounters fusion;
+  LatencySummary latency;  // end to end
+  LatencySummary driver_to_vio;
+  LatencySummary vio;
+  LatencySummary output;
+  LatencySummary localization_query;
+  std::optional<AteSummary> ate_map;
+  std::optional<AteSummary> ate_odom;
+  double duration_s = 0.0;
+  double replay_rate = 0.0;  // negative for a live source
+  uint64_t replay_late_items = 0;
+  double replay_max_lateness_ms = 0.0;
+  std::string exit_reason;  // "end_of_replay", "sigterm", "error: ..."
+
+  double localized_fraction() const {
+    return poses_after_first_localization == 0
+               ? 0.0
+               : static_cast<double>(poses_localized) /
+                     static_cast<double>(poses_after_first_localization);
+  }
+};
+
+nlohmann::json ToJson(const DaemonReport& report);
+core::Status WriteReport(const std::string& path, const DaemonReport& report);
+
+}  // namespace longmap::daemon

@@ -1,0 +1,239 @@
+#include "daemon/pipeline.h"
+
+#include <chrono>
+#include <functional>
+
+#include "daemon/localization_worker.h"
+#include "daemon/output_worker.h"
+#include "daemon/sensor_publisher.h"
+#include "daemon/thread_setup.h"
+#include "daemon/vio_worker.h"
+#include "drivers/replay/asl_replay_data.h"
+#include "shared/core/log.h"
+#include "shared/eval/trajectory_evaluation.h"
+
+namespace longmap::daemon {
+namespace {
+
+int64_t NowNs() { return core::MonotonicClock::Instance().NowNs(); }
+
+// Matching through RouDi takes about one discovery interval (100 ms).
+constexpr core::TimeNs kMatchTimeoutNs = 5 * core::kNsPerSecond;
+
+}  // namespace
+
+core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
+    const DaemonOptions& options, Notifier* notifier, std::optional<LocalizationMapHandle> map) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  std::unique_ptr<Pipeline> p(new Pipeline(options));
+  if (!options.replay.empty()) {
+    LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<drivers::replay::AslReplayData> data,
+                             drivers::replay::AslReplayData::Open(options.replay));
+    p->ground_truth_ = data->dataset().ground_truth();
+    drivers::replay::ReplayOptions replay;
+    replay.rate = options.replay_rate;
+    replay.restamp_to_host = true;  // latency is measured on the host clock
+    LONGMAP_RETURN_IF_ERROR(replay.Validate());
+    p->replay_ = std::make_unique<drivers::replay::ReplaySource>(std::move(data), replay);
+    p->source_ = p->replay_.get();
+    p->rig_ = p->replay_->data().rig();
+    p->block_ = options.replay_rate == 0.0;
+  } else {
+    LONGMAP_ASSIGN_OR_RETURN(const drivers::replay::SourceConfig config,
+                             drivers::replay::ReadSourceConfig(options.source));
+    LONGMAP_ASSIGN_OR_RETURN(p->opened_, drivers::replay::OpenSource(config));
+    p->source_ = &p->opened_->source();
+    p->replay_ = nullptr;
+    p->rig_ = p->opened_->rig();
+    p->block_ = p->opened_->replay() != nullptr && config.replay.rate == 0.0;
+  }
+  if (p->rig_.cameras.size() > static_cast<size_t>(kMaxCameras)) {
+    LONGMAP_LOG_WARN("the rig has {} cameras; longmapd uses the first {}", p->rig_.cameras.size(),
+                     kMaxCameras);
+    p->rig_.cameras.erase(p->rig_.cameras.begin() + kMaxCameras, p->rig_.cameras.end());
+  }
+  LONGMAP_LOG_INFO("source: {} ({} cameras){}",
+                   p->replay_ ? p->replay_->data().Describe() : p->opened_->Describe(),
+                   p->rig_.cameras.size(), p->block_ ? ", paced by the pipeline" : "");
+
+  // Subscribers before publishers, so no sample goes out unmatched.
+  LONGMAP_ASSIGN_OR_RETURN(p->output_, OutputWorker::Create(options, &p->stats_, notifier));
+  if (map && options.localization.rate_hz > 0.0) {
+    LocalizationStage::Options stage;
+    stage.min_keypoints = options.localization.min_keypoints;
+    LONGMAP_ASSIGN_OR_RETURN(p->localization_stage_,
+                             LocalizationStage::Create(p->rig_, stage, nullptr));
+    p->T_W_G_ground_truth_ = map->T_W_G_ground_truth;
+    LONGMAP_ASSIGN_OR_RETURN(const uint32_t generation,
+                             p->localization_stage_->Install(std::move(*map)));
+    p->stats_.map_generation.store(generation);
+    p->localization_ =
+        std::make_unique<LocalizationWorker>(options, p->localization_stage_.get(), &p->stats_);
+  }
+  LONGMAP_ASSIGN_OR_RETURN(p->vio_, VioWorker::Create(options, p->rig_, p->block_, &p->stats_));
+  p->sensor_ = std::make_unique<SensorPublisher>(options, p->rig_, p->block_, &p->stats_);
+  return p;
+}
+
+Pipeline::Pipeline(const DaemonOptions& options) : options_(options) {}
+
+Pipeline::~Pipeline() { Stop(); }
+
+void Pipeline::StartWorker(std::thread* thread, const char* name,
+                           const ThreadOptions& thread_options, std::function<void()> body) {
+  *thread = std::thread([name, thread_options, body = std::move(body)] {
+    ApplyThreadOptions(name, thread_options);
+    body();
+  });
+}
+
+core::Status Pipeline::Start() {
+  LONGMAP_CHECK(!started_, "Pipeline::Start twice");
+  started_ = true;
+  start_ns_ = NowNs();
+  StartWorker(&output_thread_, "lm-output", options_.threads.output,
+              [this] { output_->Run(stop_output_); });
+  if (localization_) {
+    StartWorker(&localization_thread_, "lm-localize", options_.threads.localization,
+                [this] { localization_->Run(stop_localization_); });
+  }
+  StartWorker(&vio_thread_, "lm-vio", options_.threads.vio, [this] { vio_->Run(stop_vio_); });
+
+  const int64_t deadline_ns = NowNs() + kMatchTimeoutNs;
+  while (!(sensor_->Matched() && vio_->Matched() && output_->Matched() &&
+           (!localization_ || localization_->Matched()))) {
+    if (NowNs() > deadline_ns) {
+      return core::FailedPrecondition(
+          "the pipeline's iceoryx topics did not match within 5 s (is RouDi healthy?)");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return source_->Start(sensor_.get());
+}
+
+bool Pipeline::Finished() const {
+  if (!replay_ || !replay_->finished()) return false;
+  const uint64_t in = stats_.frames_in.load();
+  const uint64_t done = stats_.frames_processed.load() + stats_.frames_dropped.load();
+  return done >= in && vio_->Idle() && output_->Idle() &&
+         stats_.odometry_received.load() + stats_.odometry_dropped.load() >=
+             stats_.frames_processed.load();
+}
+
+core::Status Pipeline::ReloadMap(LocalizationMapHandle map) {
+  if (!localization_stage_) {
+    return core::FailedPrecondition(
+        "longmapd was started without a localization map; restart it with --map");
+  }
+  LONGMAP_ASSIGN_OR_RETURN(const uint32_t generation, localization_stage_->Install(std::move(map)));
+  // The new map may live in another frame G: T_G_M starts again.
+  output_->RequestFusionReset();
+  LONGMAP_LOG_INFO("map reload accepted (generation {})", generation);
+  return core::Status::Ok();
+}
+
+void Pipeline::StallVioAfterFrames(uint64_t frames) { vio_->StallAfterFrames(frames); }
+
+void Pipeline::Stop() {
+  if (stopped_ || !started_) return;
+  stopped_ = true;
+  // The source first: at rate 0 its publisher may wait for VIO, which must keep consuming.
+  source_->Stop();
+  stop_vio_.store(true);
+  if (vio_thread_.joinable()) vio_thread_.join();
+  stop_localization_.store(true);
+  if (localization_thread_.joinable()) localization_thread_.join();
+  // Let the output thread publish what VIO finished.
+  const int64_t drain_deadline_ns = NowNs() + 200 * core::kNsPerMillisecond;
+  while (!output_->Idle() && NowNs() < drain_deadline_ns) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  stop_output_.store(true);
+  if (output_thread_.joinable()) output_thread_.join();
+  stop_ns_ = NowNs();
+}
+
+DaemonReport Pipeline::Report(const std::string& exit_reason) const {
+  DaemonReport r;
+  r.frames_in = stats_.frames_in.load();
+  r.frames_processed = stats_.frames_processed.load();
+  // Whatever the sensor bundled and VIO never finished was lost (queue overflow, no chunk, or
+  // still queued at a SIGTERM).
+  r.frames_dropped = r.frames_in > r.frames_processed ? r.frames_in - r.frames_processed : 0;
+  r.imu_batches_dropped = stats_.imu_batches_dropped.load();
+  r.odometry_dropped = stats_.odometry_dropped.load();
+  r.keyframes_skipped = stats_.keyframes_skipped.load();
+  r.localization_results_dropped = stats_.localization_results_dropped.load();
+  r.sync_unmatched_frames = stats_.sync_unmatched.load();
+  r.poses_published = stats_.poses_published.load();
+  r.poses_localized = stats_.poses_localized.load();
+  r.poses_after_first_localization = stats_.poses_after_first_localization.load();
+  r.vio_tracking_frames = stats_.vio_tracking_frames.load();
+  r.vio_resets = stats_.vio_resets.load();
+  r.localization_queries = stats_.localization_queries.load();
+  r.localization_successes = stats_.localization_successes.load();
+  r.map_reloads = stats_.map_reloads.load();
+  r.map_reloads_rejected = stats_.map_reloads_rejected.load();
+  r.fusion = output_->fusion_counters();
+  r.latency = stats_.end_to_end.Summary();
+  r.driver_to_vio = stats_.driver_to_vio.Summary();
+  r.vio = stats_.vio.Summary();
+  r.output = stats_.output.Summary();
+  r.localization_query = stats_.localization_query.Summary();
+  r.duration_s = core::NsToSeconds((stop_ns_ > 0 ? stop_ns_ : NowNs()) - start_ns_);
+  r.exit_reason = exit_reason;
+  if (replay_) {
+    r.replay_rate = replay_->options().rate;
+    const drivers::replay::ReplayTiming timing = replay_->timing();
+    r.replay_late_items = timing.late;
+    r.replay_max_lateness_ms = core::NsToMilliseconds(timing.max_lateness_ns);
+    if (ground_truth_ && stopped_) {
+      r.ate_map = ComputeAte(*ground_truth_, output_->map_poses(), *replay_, rig_.time_offset_ns,
+                             "map", T_W_G_ground_truth_);
+      r.ate_odom =
+          ComputeAte(*ground_truth_, output_->odom_poses(), *replay_, rig_.time_offset_ns, "odom");
+    }
+  } else {
+    r.replay_rate = -1.0;
+  }
+  return r;
+}
+
+std::optional<AteSummary> ComputeAte(const io::Trajectory& ground_truth,
+                                     const io::Trajectory& estimate,
+                                     const drivers::replay::ReplaySource& replay,
+                                     core::TimeNs time_offset_ns, const std::string& frame,
+                                     const std::optional<core::SE3>& T_W_E) {
+  if (estimate.poses.size() < 3) return std::nullopt;
+  // Pose stamps are camera stamps on the host clock plus the rig offset; the ground truth is on
+  // the recording's IMU clock: t_rec_imu = RecordingTime(t - offset) + offset.
+  io::Trajectory est;
+  est.source_format = io::TrajectoryFormat::kEuroc;
+  for (const io::StampedPose& p : estimate.poses) {
+    const std::optional<core::TimeNs> t = replay.RecordingTimeNs(p.t_ns - time_offset_ns);
+    if (!t) continue;
+    io::StampedPose q = p;
+    q.t_ns = *t + time_offset_ns;
+    if (T_W_E) q.T_W_B = *T_W_E * p.T_W_B;
+    est.poses.push_back(q);
+  }
+  eval::TrajectoryEvaluationOptions options;
+  options.association = eval::AssociationMethod::kTimestamp;
+  options.alignment = T_W_E ? eval::AlignmentMethod::kNone : eval::AlignmentMethod::kSe3;
+  auto evaluation = eval::EvaluateTrajectory(ground_truth, est, options);
+  if (!evaluation.ok()) {
+    LONGMAP_LOG_WARN("ATE ({} frame): {}", frame, evaluation.status().ToString());
+    return std::nullopt;
+  }
+  AteSummary s;
+  s.frame = frame;
+  s.alignment = T_W_E ? "map_ground_truth" : "se3";
+  s.poses = evaluation->ate.stats_m.count;
+  s.rmse_m = evaluation->ate.stats_m.rmse;
+  s.mean_m = evaluation->ate.stats_m.mean;
+  s.median_m = evaluation->ate.stats_m.median;
+  s.max_m = evaluation->ate.stats_m.max;
+  return s;
+}
+
+}  // namespace longmap::daemon

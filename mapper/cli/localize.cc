@@ -1,0 +1,227 @@
+// longmap localize LOCMAP DATASET [--calib FILE] [--json]: localizes every cam0 frame of an ASL
+// dataset independently (no VIO prior) against a localization map, and scores the results when
+// both the dataset and the map's keyframes have ground truth.
+//
+// Scoring: G (the map's frame) is aligned to the ground-truth world W once, by Umeyama (rigid) on
+// the keyframes' estimated positions p_G(T_G_I) vs their ground-truth p_W(T_W_I) (--align yaw:
+// yaw and translation only, for gravity-aligned maps whose route is too straight to fix the roll
+// about it; se3 leaves that roll to noise and inflates rotation errors): a map error
+// stays in the score instead of being fitted away per frame. Each localized frame's T_G_I is
+// mapped to W and compared with the dataset's ground truth interpolated at the frame's IMU time
+// (t_cam + the rig's time offset). A localization more than 10 m off is a false positive.
+// Query features are those of ingest: GridDetector + BriskDescriber with their defaults.
+
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "mapper/cli/command.h"
+#include "shared/core/log.h"
+#include "shared/eval/alignment.h"
+#include "shared/features/brisk_describer.h"
+#include "shared/features/grid_detector.h"
+#include "shared/io/asl_dataset.h"
+#include "shared/io/calibration.h"
+#include "shared/loc/localization_benchmark.h"
+#include "shared/loc/localization_map.h"
+#include "shared/loc/localizer.h"
+
+namespace longmap::cli {
+namespace {
+
+constexpr double kFalsePositiveDistanceM = 10.0;
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
+}
+
+// The ground-truth pose at t_ns, linearly interpolated; nullopt outside the trajectory or across a
+// gap longer than max_gap_ns.
+std::optional<core::SE3> GroundTruthAt(const io::Trajectory& gt, core::TimeNs t_ns, core::TimeNs max_gap_ns) {
+  const auto& poses = gt.poses;
+  const auto after = std::lower_bound(poses.begin(), poses.end(), t_ns,
+                                      [](const io::StampedPose& p, core::TimeNs t) { return p.t_ns < t; });
+  if (after == poses.end()) return std::nullopt;
+  if (after->t_ns == t_ns) return after->T_W_B;
+  if (after == poses.begin()) return std::nullopt;
+  const auto before = after - 1;
+  if (after->t_ns - before->t_ns > max_gap_ns) return std::nullopt;
+  const double alpha = static_cast<double>(t_ns - before->t_ns) / static_cast<double>(after->t_ns - before->t_ns);
+  return core::Interpolate(before->T_W_B, after->T_W_B, alpha);
+}
+
+// T_W_G from the keyframes that carry ground truth (Umeyama on positions, or yaw only).
+core::Expected<eval::Sim3Transform> AlignMapToGroundTruth(const loc::LocalizationMap& map,
+                                                          eval::AlignmentMethod method) {
+  std::vector<Eigen::Vector3d> p_G, p_W;
+  for (const loc::LocalizationKeyframe& kf : map.keyframes()) {
+    if (!kf.T_W_I_ground_truth) continue;
+    p_G.push_back(kf.T_G_I.t());
+    p_W.push_back(kf.T_W_I_ground_truth->t());
+  }
+  return eval::Align(p_G, p_W, method);
+}
+
+}  // namespace
+
+int RunLocalize(int argc, char** argv) {
+  CLI::App app{"Localizes every cam0 frame of an ASL dataset on its own (no prior) against a localization map "
+               "(export-loc). With ground truth in the dataset and on the map's keyframes, aligns the map to "
+               "the ground-truth world once and scores recall, false positives (> 10 m) and position error.",
+               "longmap localize"};
+  std::string loc_path, dataset_path, calib_path;
+  bool json = false;
+  int max_frames = -1;
+  int stride = 1;
+  std::string align_name = "se3";
+  app.add_option("locmap", loc_path, "localization map (export-loc)")->required();
+  app.add_option("dataset", dataset_path, "ASL dataset folder (holding mav0/)")->required();
+  app.add_option("--calib", calib_path, "rig calibration (default: the dataset's sensor.yaml files)");
+  app.add_option("--max-frames", max_frames, "localize at most this many frames (-1: all)")->capture_default_str();
+  app.add_option("--stride", stride, "localize every stride-th frame")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--align", align_name, "alignment of the map to the ground truth: se3 (Umeyama) or yaw")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"se3", "yaw"}));
+  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  auto map = loc::LoadLocalizationMap(loc_path);
+  if (!map.ok()) return Fail("localize", map.status().ToString());
+  auto dataset = io::AslDataset::Open(dataset_path);
+  if (!dataset.ok()) return Fail("localize", dataset.status().ToString());
+  sensors::Rig rig = dataset->rig();
+  if (!calib_path.empty()) {
+    auto calib = io::ReadRigCalibration(calib_path);
+    if (!calib.ok()) return Fail("localize", calib.status().ToString());
+    rig = std::move(calib).value();
+  }
+  if (rig.cameras.empty() || dataset->num_cameras() == 0) return Fail("localize", dataset_path + ": no camera");
+  const sensors::RigCamera& camera = rig.cameras[0];
+
+  std::optional<eval::Sim3Transform> T_W_G;
+  const bool can_score = dataset->ground_truth().has_value() && map->num_keyframes_with_ground_truth() >= 3;
+  if (can_score) {
+    auto aligned = AlignMapToGroundTruth(*map, align_name == "yaw" ? eval::AlignmentMethod::kYaw
+                                                                    : eval::AlignmentMethod::kSe3);
+    if (!aligned.ok()) {
+      LONGMAP_LOG_WARN("localize: cannot align the map to the ground truth ({}); results are not scored",
+                       aligned.status().ToString());
+    } else {
+      T_W_G = *aligned;
+    }
+  } else {
+    LONGMAP_LOG_WARN("localize: {} ground truth: results are not scored",
+                     dataset->ground_truth() ? "the map's keyframes have no" : "the dataset has no");
+  }
+
+  loc::ThreadCpuClock cpu_clock;
+  auto localizer = loc::Localizer::Create(&map->index(), map->p_G_landmarks(), loc::LocalizerOptions{}, &cpu_clock);
+  if (!localizer.ok()) return Fail("localize", localizer.status().ToString());
+  const features::GridDetector detector{features::GridDetectorOptions{}};
+  const features::BriskDescriber describer{features::BriskDescriberOptions{}};
+
+  const auto& frames = dataset->frames(0);
+  std::vector<double> localize_ms, feature_ms, position_errors, rotation_errors_deg;
+  int num_frames = 0, num_localized = 0, num_scored = 0, num_scored_localized = 0, false_positives = 0;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> bearings;
+  std::vector<uint8_t> valid;
+  std::vector<loc::Descriptor> descriptors;
+  std::vector<Eigen::Vector3d> query_bearings;
+  for (size_t f = 0; f < frames.size(); f += static_cast<size_t>(stride)) {
+    if (max_frames >= 0 && num_frames >= max_frames) break;
+    auto image = dataset->LoadImage(0, f);
+    if (!image.ok()) return Fail("localize", image.status().ToString());
+    const core::TimeNs feature_start = cpu_clock.NowNs();
+    auto keypoints = detector.Detect(*image, {});
+    if (!keypoints.ok()) return Fail("localize", keypoints.status().ToString());
+    auto described = describer.Describe(*image, *keypoints);
+    if (!described.ok()) return Fail("localize", described.status().ToString());
+    pixels.clear();
+    descriptors.clear();
+    for (size_t k = 0; k < keypoints->size(); ++k) {
+      if (!described->valid[k]) continue;
+      pixels.emplace_back((*keypoints)[k].pt.x, (*keypoints)[k].pt.y);
+      loc::Descriptor d;
+      std::copy_n(described->descriptors.ptr<uint8_t>(static_cast<int>(k)), loc::kDescriptorBytes, d.bytes.begin());
+      descriptors.push_back(d);
+    }
+    loc::BearingsFromPixels(camera.camera, pixels, &bearings, &valid);
+    // Keypoints the model cannot invert are dropped (their bearing is a placeholder).
+    query_bearings.clear();
+    size_t kept = 0;
+    for (size_t k = 0; k < bearings.size(); ++k) {
+      if (!valid[k]) continue;
+      query_bearings.push_back(bearings[k]);
+      descriptors[kept++] = descriptors[k];
+    }
+    descriptors.resize(kept);
+    feature_ms.push_back(core::NsToMilliseconds(cpu_clock.NowNs() - feature_start));
+
+    loc::LocalizationQuery query;
+    query.bearings_C = query_bearings;
+    query.descriptors = descriptors;
+    query.focal_length_px = camera.camera.MeanFocalLength();
+    query.T_I_C = camera.T_I_C;
+    const loc::LocalizationResult result = localizer->Localize(query);
+    localize_ms.push_back(result.timings.total_ms);
+    ++num_frames;
+    num_localized += result.localized();
+    if (!T_W_G) continue;
+    const auto gt = GroundTruthAt(*dataset->ground_truth(), frames[f].t_ns + rig.time_offset_ns,
+                                  /*max_gap_ns=*/100 * core::kNsPerMillisecond);
+    if (!gt) continue;
+    ++num_scored;
+    if (!result.localized()) continue;
+    ++num_scored_localized;
+    const core::SE3 T_W_I = T_W_G->Apply(*result.T_G_I);
+    const double error_m = core::TranslationDistance(T_W_I, *gt);
+    position_errors.push_back(error_m);
+    rotation_errors_deg.push_back(core::RotationDistance(T_W_I, *gt) * 180.0 / M_PI);
+    false_positives += error_m > kFalsePositiveDistanceM;
+  }
+  const double recall = num_frames > 0 ? static_cast<double>(num_localized) / num_frames : 0.0;
+  std::printf("%s on %s: %d of %d frames localized (recall %.3f), p50 %.2f ms, p99 %.2f ms (CPU)\n", dataset_path.c_str(),
+              loc_path.c_str(), num_localized, num_frames, recall, Percentile(localize_ms, 0.5),
+              Percentile(localize_ms, 0.99));
+  if (T_W_G) {
+    std::printf("scored %d frames with ground truth: %d false positives (> %.0f m), median position error %.3f m\n",
+                num_scored, false_positives, kFalsePositiveDistanceM, Percentile(position_errors, 0.5));
+  }
+  if (json) {
+    nlohmann::json summary = {{"command", "localize"},
+                              {"locmap", loc_path},
+                              {"dataset", dataset_path},
+                              {"frames", num_frames},
+                              {"localized", num_localized},
+                              {"recall", recall},
+                              {"p50_ms", Percentile(localize_ms, 0.5)},
+                              {"p99_ms", Percentile(localize_ms, 0.99)},
+                              {"feature_p50_ms", Percentile(feature_ms, 0.5)},
+                              {"scored", T_W_G.has_value()},
+                              {"alignment", align_name}};
+    if (T_W_G) {
+      summary["scored_frames"] = num_scored;
+      summary["false_positives"] = false_positives;
+      summary["median_position_error_m"] = Percentile(position_errors, 0.5);
+      summary["median_rotation_error_deg"] = Percentile(rotation_errors_deg, 0.5);
+      summary["max_position_error_m"] = Percentile(position_errors, 1.0);
+    } else {
+      summary["false_positives"] = nullptr;
+      summary["median_position_error_m"] = nullptr;
+    }
+    PrintJsonLine(summary);
+  }
+  return 0;
+}
+
+}  // namespace longmap::cli

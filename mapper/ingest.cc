@@ -1,0 +1,303 @@
+#include "mapper/ingest.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include <time.h>
+
+#include "shared/core/time.h"
+#include "shared/eval/ate.h"
+
+namespace longmap::mapper {
+namespace {
+
+double MsSince(core::TimeNs start_ns) {
+  return core::NsToMilliseconds(core::MonotonicClock::Instance().NowNs() - start_ns);
+}
+core::TimeNs Now() { return core::MonotonicClock::Instance().NowNs(); }
+// CPU time consumed by the calling thread (ns).
+core::TimeNs ThreadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<core::TimeNs>(ts.tv_sec) * core::kNsPerSecond + ts.tv_nsec;
+}
+
+// The rig the VIO and the mission use: camera 0, plus camera 1 for stereo (the front end reads
+// no further cameras, and a vertex has one frame per mission camera).
+sensors::Rig VioRig(const sensors::Rig& rig, bool use_stereo) {
+  sensors::Rig out = rig;
+  const size_t keep = std::min<size_t>(rig.cameras.size(), use_stereo ? 2 : 1);
+  out.cameras.erase(out.cameras.begin() + static_cast<std::ptrdiff_t>(keep), out.cameras.end());
+  return out;
+}
+
+// T_W_I of the ground truth at t_ns, interpolated between the two poses around it when they
+// are at most max_gap_ns apart.
+std::optional<core::SE3> GroundTruthAt(const io::Trajectory& gt, core::TimeNs t_ns,
+                                       core::TimeNs max_gap_ns) {
+  const auto& poses = gt.poses;
+  const auto it = std::lower_bound(
+      poses.begin(), poses.end(), t_ns,
+      [](const io::StampedPose& p, core::TimeNs t) { return p.t_ns < t; });
+  if (it != poses.end() && it->t_ns == t_ns) return it->T_W_B;
+  if (it == poses.begin() || it == poses.end()) return std::nullopt;
+  const io::StampedPose& a = *(it - 1);
+  const io::StampedPose& b = *it;
+  if (b.t_ns - a.t_ns > max_gap_ns) return std::nullopt;
+  const double alpha = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+  return core::Interpolate(a.T_W_B, b.T_W_B, alpha);
+}
+
+// The frames to process: (cam0 index, cam1 index or -1).
+std::vector<std::pair<size_t, int64_t>> FrameList(const io::AslDataset& dataset, bool stereo,
+                                                  int64_t* unpaired) {
+  std::vector<std::pair<size_t, int64_t>> frames;
+  if (!stereo) {
+    for (size_t i = 0; i < dataset.frames(0).size(); ++i) frames.emplace_back(i, -1);
+    return frames;
+  }
+  const io::StereoPairing pairing = dataset.PairFrames(0, 1, 0);
+  *unpaired = static_cast<int64_t>(pairing.unpaired_first + pairing.unpaired_second);
+  for (const auto& [a, b] : pairing.pairs) frames.emplace_back(a, static_cast<int64_t>(b));
+  return frames;
+}
+
+// Keypoints of one camera with their BRISK descriptors; a point BRISK cannot describe is left
+// out. Appends (track id, keypoint index) of every kept point to `tracks`.
+core::Status AddCameraKeypoints(const features::BriskDescriber& brisk, const cv::Mat& image,
+                                const std::vector<features::TrackId>& track_ids,
+                                const std::vector<cv::Point2f>& points, double sigma_px,
+                                map::VisualFrame* frame,
+                                std::vector<std::pair<uint64_t, int>>* tracks) {
+  LONGMAP_ASSIGN_OR_RETURN(const features::BriskDescriptors d, brisk.Describe(image, points));
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!d.valid[i]) continue;
+    map::Keypoint kp;
+    kp.uv_px = Eigen::Vector2d(points[i].x, points[i].y);
+    kp.scale_px = d.size_px[i];
+    kp.orientation_rad = d.angle_deg[i] * M_PI / 180.0;
+    kp.uncertainty_px = sigma_px;
+    tracks->emplace_back(track_ids[i].value(), static_cast<int>(frame->size()));
+    frame->AddKeypoint(kp, d.descriptors.ptr<uint8_t>(static_cast<int>(i)),
+                       static_cast<int64_t>(track_ids[i].value()));
+  }
+  return core::Status::Ok();
+}
+
+}  // namespace
+
+double Percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double clamped = std::clamp(q, 0.0, 1.0);
+  const size_t k = std::min(values.size() - 1,
+                            static_cast<size_t>(clamped * static_cast<double>(values.size() - 1) + 0.5));
+  return values[k];
+}
+
+core::Expected<TrajectoryAccuracy> EvaluateMissionAccuracy(const map::Map& map,
+                                                           const map::MissionId& mission_id,
+                                                           eval::AlignmentMethod alignment) {
+  if (!map.HasMission(mission_id)) {
+    return core::InvalidArgument("EvaluateMissionAccuracy: no mission " + mission_id.Hex());
+  }
+  std::vector<Eigen::Vector3d> p_E, p_W;
+  for (const map::VertexId& id : map.MissionVertices(mission_id)) {
+    const map::Vertex& v = map.vertex(id);
+    if (!v.T_W_I_ground_truth) continue;
+    p_E.push_back(v.T_M_I.t());
+    p_W.push_back(v.T_W_I_ground_truth->t());
+  }
+  if (p_E.size() < 3) {
+    return core::InvalidArgument("EvaluateMissionAccuracy: mission " + mission_id.Hex() + " has " +
+                                 std::to_string(p_E.size()) +
+                                 " vertices with ground truth, need >= 3");
+  }
+  LONGMAP_ASSIGN_OR_RETURN(const eval::Sim3Transform S, eval::Align(p_E, p_W, alignment));
+  std::vector<Eigen::Vector3d> aligned;
+  aligned.reserve(p_E.size());
+  for (const Eigen::Vector3d& p : p_E) aligned.push_back(S * p);
+  const eval::AteResult ate = eval::ComputeAte(p_W, aligned);
+  TrajectoryAccuracy a;
+  a.alignment = alignment;
+  a.num_poses = static_cast<int64_t>(p_E.size());
+  a.ate_rmse_m = ate.stats_m.rmse;
+  a.ate_max_m = ate.stats_m.max;
+  for (size_t k = 1; k < p_W.size(); ++k) a.ground_truth_distance_m += (p_W[k] - p_W[k - 1]).norm();
+  a.ate_percent =
+      a.ground_truth_distance_m > 0.0 ? 100.0 * a.ate_rmse_m / a.ground_truth_distance_m : 0.0;
+  a.scale = S.scale;
+  return a;
+}
+
+core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const sensors::Rig& rig,
+                                           const IngestOptions& options,
+                                           const std::string& mission_name,
+                                           core::ProgressReporter* progress) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  LONGMAP_RETURN_IF_ERROR(rig.Validate());
+  const bool stereo = options.use_stereo && rig.cameras.size() >= 2;
+  const sensors::Rig vio_rig = VioRig(rig, stereo);
+  if (dataset.num_cameras() < vio_rig.cameras.size()) {
+    return core::InvalidArgument("ingest: the rig has " + std::to_string(vio_rig.cameras.size()) +
+                                 " cameras in use, the dataset '" + dataset.mav0_dir() + "' " +
+                                 std::to_string(dataset.num_cameras()));
+  }
+  vio::VisualFrontendOptions frontend_options = options.frontend;
+  frontend_options.stereo_enabled = stereo;
+  LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<vio::VisualFrontend> frontend,
+                           vio::VisualFrontend::Create(vio_rig, frontend_options));
+  LONGMAP_ASSIGN_OR_RETURN(vio::VioEstimator estimator,
+                           vio::VioEstimator::Create(vio_rig, options.vio));
+  const features::BriskDescriber brisk(options.brisk);
+  map::IdGenerator ids = options.id_seed != 0 ? map::IdGenerator(options.id_seed)
+                                              : map::IdGenerator::FromEntropy();
+
+  IngestResult result;
+  map::Mission mission;
+  mission.id = ids.Next<map::MissionId>();
+  mission.name = mission_name;
+  mission.rig = vio_rig;
+  result.mission_id = mission.id;
+  LONGMAP_RETURN_IF_ERROR(result.map.AddMission(std::move(mission)));
+
+  const std::vector<std::pair<size_t, int64_t>> frames =
+      FrameList(dataset, stereo, &result.unpaired_frames);
+  const std::vector<sensors::ImuSample>& imu = dataset.imu();
+  const core::TimeNs max_gt_gap_ns = core::SecondsToNs(options.max_ground_truth_gap_s);
+  TrackCollector tracks;
+  size_t next_imu = 0;
+  size_t edge_imu_begin = 0;  // first sample of the next IMU edge
+  map::VertexId previous_vertex;
+  core::TimeNs previous_t_ns = 0;
+  bool in_gap = true;
+  int segment = -1;
+  std::vector<cv::Mat> images(vio_rig.cameras.size());
+  std::vector<std::pair<uint64_t, int>> frame_tracks;
+
+  for (const auto& [index0, index1] : frames) {
+    const core::TimeNs t_ns = dataset.frames(0)[index0].t_ns + rig.time_offset_ns;
+    core::TimeNs start = Now();
+    LONGMAP_ASSIGN_OR_RETURN(images[0], dataset.LoadImage(0, index0));
+    if (stereo) {
+      LONGMAP_ASSIGN_OR_RETURN(images[1], dataset.LoadImage(1, static_cast<size_t>(index1)));
+    }
+    result.timings.decode_ms.push_back(MsSince(start));
+    for (size_t c = 0; c < images.size(); ++c) {
+      const sensors::Camera& camera = vio_rig.cameras[c].camera;
+      if (images[c].cols != camera.width() || images[c].rows != camera.height()) {
+        return core::InvalidArgument(
+            "ingest: " + dataset.ImagePath(c, c == 0 ? index0 : static_cast<size_t>(index1)) +
+            " is " + std::to_string(images[c].cols) + "x" + std::to_string(images[c].rows) +
+            ", the calibration of " + vio_rig.cameras[c].label + " says " +
+            std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
+      }
+    }
+    while (next_imu < imu.size() && imu[next_imu].t_ns <= t_ns) {
+      frontend->AddImu(imu[next_imu]);
+      LONGMAP_RETURN_IF_ERROR(estimator.AddImu(imu[next_imu]));
+      ++next_imu;
+    }
+    const core::TimeNs cpu_start = ThreadCpuNs();
+    start = Now();
+    LONGMAP_ASSIGN_OR_RETURN(const vio::FrameObservations observations,
+                             frontend->Process(t_ns, images));
+    const double frontend_ms = MsSince(start);
+    start = Now();
+    LONGMAP_ASSIGN_OR_RETURN(const vio::VioResult vio, estimator.AddFrame(observations));
+    const double vio_ms = MsSince(start);
+    result.timings.frame_cpu_ms.push_back(core::NsToMilliseconds(ThreadCpuNs() - cpu_start));
+    result.timings.frontend_ms.push_back(frontend_ms);
+    result.timings.vio_ms.push_back(vio_ms);
+    result.timings.frame_ms.push_back(frontend_ms + vio_ms);
+    ++result.frames;
+    if (progress != nullptr) progress->Add();
+    if (vio.status == vio::VioStatus::kLost) ++result.frames_lost;
+    if (vio.status != vio::VioStatus::kTracking) {
+      ++result.frames_no_state;
+      in_gap = true;
+      continue;
+    }
+    frontend->SetGyroBias(vio.state.gyro_bias);
+
+    map::Vertex vertex;
+    vertex.id = ids.Next<map::VertexId>();
+    vertex.mission_id = result.mission_id;
+    vertex.t_ns = t_ns;
+    vertex.T_M_I = vio.state.T_M_I;
+    vertex.v_M = vio.state.v_M;
+    vertex.accel_bias = vio.state.accel_bias;
+    vertex.gyro_bias = vio.state.gyro_bias;
+    vertex.frames.resize(vio_rig.cameras.size());
+    if (const auto& gt = dataset.ground_truth()) {
+      vertex.T_W_I_ground_truth = GroundTruthAt(*gt, t_ns, max_gt_gap_ns);
+    }
+    start = Now();
+    std::vector<std::vector<std::pair<uint64_t, int>>> camera_tracks(vio_rig.cameras.size());
+    const double sigma_px = options.vio.default_sigma_px;
+    LONGMAP_RETURN_IF_ERROR(AddCameraKeypoints(brisk, images[0], frontend->left().track_ids,
+                                               frontend->left().points_px, sigma_px,
+                                               &vertex.frames[0], &camera_tracks[0]));
+    if (stereo) {
+      LONGMAP_RETURN_IF_ERROR(AddCameraKeypoints(brisk, images[1], frontend->right().track_ids,
+                                                 frontend->right().points_px, sigma_px,
+                                                 &vertex.frames[1], &camera_tracks[1]));
+    }
+    result.timings.descriptors_ms.push_back(MsSince(start));
+    const map::VertexId vertex_id = vertex.id;
+    LONGMAP_RETURN_IF_ERROR(result.map.AddVertex(std::move(vertex)));
+
+    if (in_gap) {
+      ++segment;
+      result.segment_starts.push_back(vertex_id);
+      in_gap = false;
+    }
+    for (size_t c = 0; c < camera_tracks.size(); ++c) {
+      for (const auto& [track, keypoint] : camera_tracks[c]) {
+        tracks.Add(segment, track, map::Observation{vertex_id, static_cast<int>(c), keypoint});
+      }
+    }
+    if (previous_vertex.valid()) {
+      // Every raw sample in [t_prev, t]: the boundary sample belongs to both edges.
+      map::ImuEdge edge;
+      while (edge_imu_begin < imu.size() && imu[edge_imu_begin].t_ns < previous_t_ns) {
+        ++edge_imu_begin;
+      }
+      for (size_t k = edge_imu_begin; k < imu.size() && imu[k].t_ns <= t_ns; ++k) {
+        edge.samples.push_back(imu[k]);
+      }
+      LONGMAP_RETURN_IF_ERROR(
+          result.map.AddEdge(map::Edge{ids.Next<map::EdgeId>(), previous_vertex, vertex_id,
+                                       std::move(edge)}));
+    }
+    previous_vertex = vertex_id;
+    previous_t_ns = t_ns;
+  }
+  result.num_resets = estimator.num_resets();
+  if (result.map.num_vertices() == 0) {
+    return core::FailedPrecondition("ingest: the VIO produced no state on any of the " +
+                                    std::to_string(result.frames) + " frames of '" +
+                                    dataset.mav0_dir() + "'");
+  }
+
+  LONGMAP_ASSIGN_OR_RETURN(result.landmarks,
+                           AddTrackLandmarks(tracks.tracks(), result.mission_id, options.landmarks,
+                                             &ids, &result.map));
+  const std::vector<map::VertexId>& vertices = result.map.MissionVertices(result.mission_id);
+  for (size_t k = 1; k < vertices.size(); ++k) {
+    result.distance_m += (result.map.vertex(vertices[k]).T_M_I.t() -
+                          result.map.vertex(vertices[k - 1]).T_M_I.t())
+                             .norm();
+  }
+  if (dataset.ground_truth()) {
+    const core::Expected<TrajectoryAccuracy> accuracy = EvaluateMissionAccuracy(
+        result.map, result.mission_id,
+        stereo ? eval::AlignmentMethod::kSe3 : eval::AlignmentMethod::kSim3);
+    if (accuracy.ok()) result.accuracy = *accuracy;
+  }
+  return result;
+}
+
+}  // namespace longmap::mapper

@@ -1,0 +1,107 @@
+#include "mapper/optimization/point_reprojection_factor.h"
+
+#include <Eigen/Geometry>
+
+#include "shared/core/so3.h"
+#include "shared/vio/pose_manifold.h"
+
+namespace longmap::mapper {
+namespace {
+
+using RowMajor2x3 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
+using Matrix26 = Eigen::Matrix<double, 2, 6>;
+
+// Rotation and translation of a 7-double pose block [t, q_xyzw].
+struct PoseView {
+  explicit PoseView(const double* block)
+      : R(Eigen::Map<const Eigen::Quaterniond>(block + 3).normalized().toRotationMatrix()),
+        t(block) {}
+  Eigen::Matrix3d R;
+  Eigen::Map<const Eigen::Vector3d> t;
+};
+
+}  // namespace
+
+ObservingCamera ObservingCamera::FromExtrinsics(const sensors::Camera* camera,
+                                                const core::SE3& T_I_C) {
+  const core::SE3 T_C_I = T_I_C.Inverse();
+  return {camera, T_C_I.R(), T_C_I.t()};
+}
+
+bool ProjectFromImu(const ObservingCamera& camera, const Eigen::Vector3d& p_I, Eigen::Vector2d* uv,
+                    Eigen::Matrix<double, 2, 3>* J_uv_p_I) {
+  const Eigen::Vector3d p_C = camera.R_C_I * p_I + camera.t_C_I;
+  if (p_C.z() <= 0.0) return false;
+  if (J_uv_p_I == nullptr) return camera.camera->Project(p_C, uv);
+  sensors::ProjectionJacobianPoint J_uv_p_C;
+  if (!camera.camera->Project(p_C, uv, &J_uv_p_C)) return false;
+  *J_uv_p_I = J_uv_p_C * camera.R_C_I;
+  return true;
+}
+
+bool PointReprojectionFactor::Evaluate(double const* const* parameters, double* residuals,
+                                       double** jacobians) const {
+  const PoseView T_M_I(parameters[0]);
+  const Eigen::Map<const Eigen::Vector3d> p_M(parameters[1]);
+  const Eigen::Matrix3d Rt = T_M_I.R.transpose();
+  const Eigen::Vector3d p_I = Rt * (p_M - T_M_I.t);
+  Eigen::Vector2d uv;
+  const bool want_jacobians = jacobians != nullptr;
+  Eigen::Matrix<double, 2, 3> J_p_I;
+  if (!ProjectFromImu(*camera_, p_I, &uv, want_jacobians ? &J_p_I : nullptr)) return false;
+  Eigen::Map<Eigen::Vector2d>{residuals} = inverse_sigma_ * (uv - uv_px_);
+  if (!want_jacobians) return true;
+  J_p_I *= inverse_sigma_;
+  if (jacobians[0] != nullptr) {
+    Matrix26 J;
+    J.leftCols<3>() = -J_p_I * Rt;
+    J.rightCols<3>() = J_p_I * core::Hat(p_I);
+    vio::LiftPoseJacobian<2>(parameters[0], J, jacobians[0]);
+  }
+  if (jacobians[1] != nullptr) Eigen::Map<RowMajor2x3>{jacobians[1]} = J_p_I * Rt;
+  return true;
+}
+
+bool CrossMissionReprojectionFactor::Evaluate(double const* const* parameters, double* residuals,
+                                              double** jacobians) const {
+  const PoseView T_V_I(parameters[0]);
+  const PoseView T_G_V(parameters[1]);
+  const PoseView T_G_L(parameters[2]);
+  const Eigen::Map<const Eigen::Vector3d> p_L(parameters[3]);
+  const Eigen::Vector3d p_G = T_G_L.R * p_L + T_G_L.t;
+  const Eigen::Matrix3d R_V_G = T_G_V.R.transpose();
+  const Eigen::Vector3d p_V = R_V_G * (p_G - T_G_V.t);
+  const Eigen::Matrix3d R_I_V = T_V_I.R.transpose();
+  const Eigen::Vector3d p_I = R_I_V * (p_V - T_V_I.t);
+  Eigen::Vector2d uv;
+  const bool want_jacobians = jacobians != nullptr;
+  Eigen::Matrix<double, 2, 3> J_p_I;
+  if (!ProjectFromImu(*camera_, p_I, &uv, want_jacobians ? &J_p_I : nullptr)) return false;
+  Eigen::Map<Eigen::Vector2d>{residuals} = inverse_sigma_ * (uv - uv_px_);
+  if (!want_jacobians) return true;
+  J_p_I *= inverse_sigma_;
+  const Eigen::Matrix<double, 2, 3> J_p_V = J_p_I * R_I_V;
+  const Eigen::Matrix<double, 2, 3> J_p_G = J_p_V * R_V_G;
+  if (jacobians[0] != nullptr) {
+    Matrix26 J;
+    J.leftCols<3>() = -J_p_V;
+    J.rightCols<3>() = J_p_I * core::Hat(p_I);
+    vio::LiftPoseJacobian<2>(parameters[0], J, jacobians[0]);
+  }
+  if (jacobians[1] != nullptr) {
+    Matrix26 J;
+    J.leftCols<3>() = -J_p_G;
+    J.rightCols<3>() = J_p_V * core::Hat(p_V);
+    vio::LiftPoseJacobian<2>(parameters[1], J, jacobians[1]);
+  }
+  if (jacobians[2] != nullptr) {
+    Matrix26 J;
+    J.leftCols<3>() = J_p_G;
+    J.rightCols<3>() = -J_p_G * T_G_L.R * core::Hat(p_L);
+    vio::LiftPoseJacobian<2>(parameters[2], J, jacobians[2]);
+  }
+  if (jacobians[3] != nullptr) Eigen::Map<RowMajor2x3>{jacobians[3]} = J_p_G * T_G_L.R;
+  return true;
+}
+
+}  // namespace longmap::mapper

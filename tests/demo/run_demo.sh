@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# The end-to-end demo behind `make demo`: simulate a small city walked in four sessions (the last
+# one "months later", with changed appearance), ingest three of them, build and summarize one
+# multi-session map, export the localization map, then run longmapd replaying the fourth session
+# at real time against it (with its own RouDi) while `longmap echo` listens on DDS, and print a
+# short report. Every process it starts is stopped on exit, whatever happens.
+#
+# Usage: tests/demo/run_demo.sh BUILD_DIR OUT_DIR
+# Env: DEMO_DURATION_S (60), DEMO_APPEARANCE (0.6: change of the last session), DEMO_KEEP (landmarks
+# kept by summarization, 20000).
+set -euo pipefail
+
+build=$(realpath "${1:?usage: run_demo.sh BUILD_DIR OUT_DIR}")
+out=$(realpath -m "${2:?usage: run_demo.sh BUILD_DIR OUT_DIR}")
+src=$(cd "$(dirname "$0")/../.." && pwd)
+bin="$build/bin"
+duration_s=${DEMO_DURATION_S:-60}
+appearance=${DEMO_APPEARANCE:-0.6}
+keep=${DEMO_KEEP:-20000}
+
+pids=()
+cleanup() {
+  for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+}
+trap cleanup EXIT INT TERM
+
+step() { printf '\n== %s\n' "$*" >&2; }
+json_field() { jq -r "$2" "$1"; }
+
+mkdir -p "$out"
+start_s=$(date +%s)
+
+step "simulating 4 sessions of ${duration_s} s (last one with appearance change ${appearance})"
+if [ ! -f "$out/sim/.complete" ]; then
+  rm -rf "$out/sim"
+  "$bin/longmap" sim city --out "$out/sim" --sessions 4 --duration-s "$duration_s" --stereo \
+    --route shared --appearance-change "$appearance" --json > "$out/sim.json"
+  touch "$out/sim/.complete"
+fi
+
+maps=()
+for s in 00 01 02; do
+  step "ingesting session_$s (VIO)"
+  "$bin/longmap" ingest "$out/sim/session_$s" -o "$out/session_$s.lmap" --json \
+    > "$out/ingest_$s.json"
+  printf '   %s frames, %s landmarks, ATE %.3f m over %.0f m, %.1f ms/frame p50\n' \
+    "$(json_field "$out/ingest_$s.json" .frames)" "$(json_field "$out/ingest_$s.json" .landmarks)" \
+    "$(json_field "$out/ingest_$s.json" .ate_rmse_m)" \
+    "$(json_field "$out/ingest_$s.json" .distance_m)" \
+    "$(json_field "$out/ingest_$s.json" .ms_per_frame_p50)" >&2
+  maps+=("$out/session_$s.lmap")
+done
+
+step "building the multi-session map"
+"$bin/longmap" build "${maps[@]}" -o "$out/built.lmap" --json > "$out/build.json"
+step "summarizing to ${keep} landmarks"
+"$bin/longmap" summarize "$out/built.lmap" -o "$out/summary.lmap" --keep "$keep" --json \
+  > "$out/summarize.json"
+step "exporting the localization map"
+"$bin/longmap" export-loc "$out/summary.lmap" -o "$out/demo.locmap" --json > "$out/export.json"
+
+step "starting RouDi and longmapd, replaying session_03 at real time"
+export CYCLONEDDS_URI="file://$src/config/cyclonedds.xml"
+roudi_log="$out/roudi.log"
+iox-roudi -c "$src/config/roudi.toml" > "$roudi_log" 2>&1 &
+pids+=($!)
+for _ in $(seq 50); do grep -q "RouDi is ready" "$roudi_log" && break; sleep 0.1; done
+"$bin/longmap" echo --topic rt/longmap/pose --timeout-s $((duration_s + 30)) --json \
+  > "$out/echo.json" 2> "$out/echo.log" &
+echo_pid=$!
+pids+=($echo_pid)
+"$bin/longmapd" --config "$src/config/daemon.yaml" --map "$out/demo.locmap" \
+  --replay "$out/sim/session_03" --rate 1.0 --report "$out/report.json" 2> "$out/longmapd.log"
+wait "$echo_pid" || true
+
+report="$out/report.json"
+printf '\nlongmap demo: %d s end to end\n' $(( $(date +%s) - start_s ))
+printf '  map: %s missions aligned of %s, %s landmarks after summarization\n' \
+  "$(json_field "$out/build.json" .aligned_missions)" "$(json_field "$out/build.json" .missions)" \
+  "$(json_field "$out/summarize.json" .landmarks)"
+printf '  replay of session_03 (appearance change %s):\n' "$appearance"
+printf '    localized fraction %s, false positives %s, ATE %s m\n' \
+  "$(json_field "$report" .localized_fraction)" "$(json_field "$report" '.false_positives // "n/a"')" \
+  "$(json_field "$report" '.ate_rmse_m // "n/a"')"
+printf '    latency frame -> pose p50 %s ms, p99 %s ms; frames dropped %s of %s\n' \
+  "$(json_field "$report" .latency_ms.p50)" "$(json_field "$report" .latency_ms.p99)" \
+  "$(json_field "$report" .frames_dropped)" "$(json_field "$report" .frames_in)"
+printf '    DDS receive latency (longmap echo) p50 %s ms, p99 %s ms\n' \
+  "$(jq -r '.latency_ms.p50 // "n/a"' "$out/echo.json" 2>/dev/null || echo n/a)" \
+  "$(jq -r '.latency_ms.p99 // "n/a"' "$out/echo.json" 2>/dev/null || echo n/a)"
+printf '  JSON report: %s\n' "$report"

@@ -1,0 +1,456 @@
+// longmapd end to end: a real iox-roudi (its own; the ctest RESOURCE_LOCK "iceoryx" keeps other
+// RouDi users away), a simulated session replayed by `longmapd --replay`, `longmap echo --json`
+// as the external DDS subscriber, and a NOTIFY_SOCKET stand-in in place of systemd. Timing is
+// printed, never asserted.
+
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace longmap {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kDomain = 23;  // DDS domain of these tests: never crosses another test's traffic
+// 1 s: pings every 0.5 s, so scheduling noise on a loaded 2-core machine never makes a gap.
+constexpr int kWatchdogUsec = 1000000;
+
+std::string BinDir() {
+  const char* dir = std::getenv("LONGMAP_BIN_DIR");
+  return dir != nullptr ? dir : "";
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A child process with its stdout and stderr in files.
+struct Child {
+  pid_t pid = -1;
+  std::string out_path;
+  std::string err_path;
+
+  // Waits up to timeout_s; on timeout kills it and returns -1.
+  int Wait(double timeout_s) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (Clock::now() < deadline) {
+      int status = 0;
+      const pid_t r = waitpid(pid, &status, WNOHANG);
+      if (r == pid) {
+        pid = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    pid = -1;
+    return -1;
+  }
+  std::string out() const { return ReadFile(out_path); }
+  std::string err() const { return ReadFile(err_path); }
+};
+
+Child Spawn(const std::vector<std::string>& args, const std::vector<std::string>& env,
+            const std::string& log_prefix) {
+  Child child;
+  child.out_path = log_prefix + ".out";
+  child.err_path = log_prefix + ".err";
+  child.pid = fork();
+  if (child.pid == 0) {
+    std::freopen(child.out_path.c_str(), "w", stdout);
+    std::freopen(child.err_path.c_str(), "w", stderr);
+    for (const std::string& e : env) putenv(const_cast<char*>(e.c_str()));
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return child;
+}
+
+// RouDi answers on /tmp/roudi (a stale socket file from a killed one does not).
+bool RoudiListening() {
+  const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::snprintf(a.sun_path, sizeof(a.sun_path), "/tmp/roudi");
+  const bool ok = connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0;
+  close(fd);
+  return ok;
+}
+
+// The systemd side of sd_notify: a unix datagram socket that records what arrives, and when.
+class NotifySocket {
+ public:
+  struct Message {
+    double t_s;  // since the socket was opened
+    std::string text;
+  };
+
+  explicit NotifySocket(const std::string& path) : path_(path), start_(Clock::now()) {
+    fs::remove(path_);
+    fd_ = socket(AF_UNIX, SOCK_DGRAM, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof(a.sun_path), "%s", path_.c_str());
+    EXPECT_EQ(bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+    timeval tv{0, 50000};
+    setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+    thread_ = std::thread([this] {
+      char buffer[4096];
+      while (!stop_) {
+        const ssize_t n = recv(fd_, buffer, sizeof(buffer), 0);
+        if (n <= 0) continue;
+        const double t = std::chrono::duration<double>(Clock::now() - start_).count();
+        std::lock_guard<std::mutex> lock(mutex_);
+        messages_.push_back({t, std::string(buffer, static_cast<size_t>(n))});
+      }
+    });
+  }
+  ~NotifySocket() {
+    stop_ = true;
+    thread_.join();
+    close(fd_);
+    fs::remove(path_);
+  }
+  std::vector<Message> messages() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return messages_;
+  }
+  // Arrival times of messages that contain `key` ("READY=1", "WATCHDOG=1", ...).
+  std::vector<double> Times(const std::string& key) const {
+    std::vector<double> t;
+    for (const Message& m : messages()) {
+      if (m.text.find(key) != std::string::npos) t.push_back(m.t_s);
+    }
+    return t;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  Clock::time_point start_;
+  int fd_ = -1;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  mutable std::mutex mutex_;
+  std::vector<Message> messages_;
+};
+
+// systemd protocol: READY=1 once streaming, WATCHDOG=1 at about WATCHDOG_USEC/2 throughout,
+// STOPPING=1 at the end.
+void CheckNotifyProtocol(const NotifySocket& notify) {
+  const std::vector<double> ready = notify.Times("READY=1");
+  const std::vector<double> watchdog = notify.Times("WATCHDOG=1");
+  const std::vector<double> stopping = notify.Times("STOPPING=1");
+  ASSERT_EQ(ready.size(), 1u);
+  ASSERT_EQ(stopping.size(), 1u);
+  ASSERT_GE(watchdog.size(), 10u);
+  EXPECT_LT(ready[0], watchdog.front()) << "WATCHDOG before READY";
+  double max_gap_s = 0.0;
+  for (size_t i = 1; i < watchdog.size(); ++i) {
+    max_gap_s = std::max(max_gap_s, watchdog[i] - watchdog[i - 1]);
+  }
+  std::printf("READY at %.3f s, %zu watchdog pings, largest gap %.3f s, STOPPING at %.3f s\n",
+              ready[0], watchdog.size(), max_gap_s, stopping[0]);
+  // Never a gap that would make systemd kill a healthy daemon.
+  EXPECT_LT(max_gap_s, kWatchdogUsec * 1e-6);
+  EXPECT_LT(stopping[0] - watchdog.back(), kWatchdogUsec * 1e-6);
+}
+
+// Whether this run's VIO was fast enough for real time (p90 under the 50 ms frame period); if
+// not, says so on stdout and in the test's record, and the zero-drop checks are not made.
+bool VioKeptUp(const nlohmann::json& report) {
+  const double vio_p90_ms = report["stages"]["vio"]["p90"].get<double>();
+  if (vio_p90_ms <= 50.0) return true;
+  std::printf(
+      "NOT CHECKED: zero drops at rate 1.0; VIO p90 %.1f ms > the 50 ms frame period "
+      "(the machine is overloaded), %d frames dropped\n",
+      vio_p90_ms, report["frames_dropped"].get<int>());
+  ::testing::Test::RecordProperty("zero_drops_not_checked_vio_p90_ms", std::to_string(vio_p90_ms));
+  return false;
+}
+
+class DaemonReplayTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ =
+        new fs::path(fs::temp_directory_path() / ("longmap_daemon_it_" + std::to_string(getpid())));
+    fs::create_directories(*dir_);
+    // Two short stereo sessions of one route through the simulated city, rendered once per build
+    // tree (the simulator is deterministic) and shared by every case of this suite: session 0
+    // is replayed, or mapped and session 1 localized against it.
+    const fs::path data = fs::path(LONGMAP_TEST_DATA_DIR) / "daemon_city2_8s";
+    if (!fs::exists(data / "sim_complete")) {
+      fs::remove_all(data);
+      fs::create_directories(data);
+      const std::string sim = BinDir() + "/longmap sim city --out " + (data / "city").string() +
+                              " --sessions 2 --route shared --duration-s 8 --seed 5 > " +
+                              (data / "sim.log").string() + " 2>&1";
+      ASSERT_EQ(std::system(sim.c_str()), 0) << ReadFile((data / "sim.log").string());
+      std::ofstream(data / "sim_complete") << "ok\n";
+    }
+    data_ = new std::string(data.string());
+    // The test's RouDi, with the daemon's pools.
+    roudi_ = new Child(Spawn({"/usr/bin/iox-roudi", "-c",
+                              std::string(LONGMAP_SOURCE_DIR) + "/config/roudi.toml", "-m", "off"},
+                             {}, (*dir_ / "roudi").string()));
+    for (int i = 0; i < 200 && !RoudiListening(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
+    ASSERT_TRUE(RoudiListening()) << "iox-roudi did not start: " << roudi_->err();
+    std::ofstream config(*dir_ / "daemon.yaml");
+    // 16 frames (0.8 s) of queue absorb VIO's initialization; sustained, VIO must keep up.
+    config << "dds: {domain: " << kDomain << "}\nroudi: {wait_timeout_s: 3.0}\n"
+           << "queues: {frames: 16}\n";
+  }
+  static void TearDownTestSuite() {
+    if (roudi_ != nullptr && roudi_->pid > 0) {
+      kill(roudi_->pid, SIGTERM);  // RouDi removes its files on SIGTERM
+      roudi_->Wait(10.0);
+    }
+    delete roudi_;
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete data_;
+  }
+
+  static std::vector<std::string> DaemonEnv(const NotifySocket& notify) {
+    return {"NOTIFY_SOCKET=" + notify.path(), "WATCHDOG_USEC=" + std::to_string(kWatchdogUsec),
+            CycloneUri()};
+  }
+  static std::string CycloneUri() {
+    return "CYCLONEDDS_URI=file://" + std::string(LONGMAP_SOURCE_DIR) + "/config/cyclonedds.xml";
+  }
+  static std::string Path(const std::string& name) { return (*dir_ / name).string(); }
+  static std::string Session() { return *data_ + "/city/session_00"; }
+
+  Child StartEcho(const std::string& name, double timeout_s) {
+    return Spawn({BinDir() + "/longmap", "echo", "--topic", "rt/longmap/pose", "--domain",
+                  std::to_string(kDomain), "--timeout-s", std::to_string(timeout_s), "--wait-s",
+                  "60", "--json", "--quiet"},
+                 {CycloneUri()}, Path(name));
+  }
+
+  static nlohmann::json LastJsonLine(const std::string& out) {
+    std::istringstream in(out);
+    std::string line;
+    std::string last;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line[0] == '{') last = line;
+    }
+    return last.empty() ? nlohmann::json() : nlohmann::json::parse(last);
+  }
+
+  static fs::path* dir_;
+  static std::string* data_;
+  static Child* roudi_;
+};
+fs::path* DaemonReplayTest::dir_ = nullptr;
+std::string* DaemonReplayTest::data_ = nullptr;
+Child* DaemonReplayTest::roudi_ = nullptr;
+
+TEST_F(DaemonReplayTest, RealTimeReplayPublishesEveryFramesPoseWithoutDrops) {
+  NotifySocket notify(Path("notify_1.sock"));
+  Child echo = StartEcho("echo_1", /*timeout_s=*/4.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the subscriber is up first
+  Child daemon = Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--replay",
+                        Session(), "--rate", "1.0", "--report", Path("report_1.json")},
+                       DaemonEnv(notify), Path("daemon_1"));
+  ASSERT_EQ(daemon.Wait(/*timeout_s=*/60.0), 0) << daemon.err();
+  ASSERT_EQ(echo.Wait(30.0), 0) << echo.err();
+
+  const nlohmann::json report = nlohmann::json::parse(ReadFile(Path("report_1.json")));
+  const nlohmann::json received = LastJsonLine(echo.out());
+  std::printf("longmapd report: %s\nlongmap echo: %s\n", report.dump().c_str(),
+              received.dump().c_str());
+  // 8 s at 20 Hz.
+  EXPECT_GE(report["frames_in"].get<int>(), 150);
+  EXPECT_EQ(report["exit_reason"], "end_of_replay");
+  // Every pose written reached the external subscriber (reliable QoS, loopback).
+  EXPECT_EQ(received["received"], report["poses_published"]);
+  EXPECT_EQ(received["frame_id"], "odom");  // no map: VIO poses in the odom frame
+  ASSERT_TRUE(report["ate_odom"].is_object()) << "no ATE against the ground truth";
+  const double max_odom_ate_rmse_m = 0.5;  // 8 s of stereo VIO, SE(3)-aligned
+  EXPECT_LT(report["ate_odom"]["rmse_m"].get<double>(), max_odom_ate_rmse_m);
+  CheckNotifyProtocol(notify);
+  // Real time: zero drops needs VIO to keep up with 20 Hz, which a machine shared with other
+  // CPU-heavy work cannot promise (ctest runs this test alone: RUN_SERIAL).
+  if (!VioKeptUp(report)) return;
+  EXPECT_EQ(report["frames_dropped"], 0);
+  EXPECT_EQ(report["frames_processed"], report["frames_in"]);
+  // VIO initializes within the first second and tracks the rest.
+  EXPECT_GE(report["poses_published"].get<int>(), report["frames_in"].get<int>() * 3 / 4);
+}
+
+TEST_F(DaemonReplayTest, AStuckPipelineStopsTheWatchdogAndSigtermStillReports) {
+  NotifySocket notify(Path("notify_2.sock"));
+  Child daemon = Spawn(
+      {BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--replay", Session(), "--rate",
+       "1.0", "--report", Path("report_2.json"), "--test-stall-vio-after-frames", "5"},
+      DaemonEnv(notify), Path("daemon_2"));
+  // 5 frames take 0.25 s (more on a loaded machine), the stall timeout is 1 s; SIGTERM at 6 s.
+  std::this_thread::sleep_for(std::chrono::milliseconds(6000));
+  kill(daemon.pid, SIGTERM);
+  ASSERT_EQ(daemon.Wait(30.0), 0) << daemon.err();
+
+  const std::vector<double> ready = notify.Times("READY=1");
+  const std::vector<double> watchdog = notify.Times("WATCHDOG=1");
+  const std::vector<double> stopping = notify.Times("STOPPING=1");
+  ASSERT_EQ(ready.size(), 1u);
+  ASSERT_EQ(stopping.size(), 1u);
+  ASSERT_GE(watchdog.size(), 2u) << "the watchdog never ran while the pipeline was healthy";
+  const double silence_s = stopping[0] - watchdog.back();
+  std::printf("last WATCHDOG=1 at %.3f s, STOPPING at %.3f s: %.3f s of silence\n", watchdog.back(),
+              stopping[0], silence_s);
+  // Stuck at ~0.3 s + 1 s timeout, SIGTERM at 6 s: seconds of silence, so systemd (WatchdogSec)
+  // would have restarted it.
+  EXPECT_GT(silence_s, 2.0);
+
+  const nlohmann::json report = nlohmann::json::parse(ReadFile(Path("report_2.json")));
+  EXPECT_EQ(report["exit_reason"], "sigterm");
+  EXPECT_EQ(report["frames_processed"], 5);
+  EXPECT_GT(report["frames_dropped"].get<int>(), 0);  // the frames VIO never took
+}
+
+TEST_F(DaemonReplayTest, SighupWithoutAMapIsRejectedAndThePoseStreamGoesOn) {
+  NotifySocket notify(Path("notify_3.sock"));
+  Child daemon = Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--replay",
+                        Session(), "--rate", "1.0", "--report", Path("report_3.json")},
+                       DaemonEnv(notify), Path("daemon_3"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  kill(daemon.pid, SIGHUP);
+  ASSERT_EQ(daemon.Wait(60.0), 0) << daemon.err();
+  const nlohmann::json report = nlohmann::json::parse(ReadFile(Path("report_3.json")));
+  EXPECT_EQ(report["localization"]["map_reloads_rejected"], 1);
+  EXPECT_EQ(report["exit_reason"], "end_of_replay");
+  EXPECT_GT(report["poses_published"].get<int>(), 0);
+  if (VioKeptUp(report)) EXPECT_EQ(report["frames_dropped"], 0);
+  EXPECT_EQ(notify.Times("RELOADING=1").size(), 1u);
+  EXPECT_NE(daemon.err().find("map reload rejected"), std::string::npos) << daemon.err();
+}
+
+// A localization map of session 0 built with the offline toolkit (ingest -> train-projection ->
+// export-loc), once per build tree. Returns its path, "" on failure.
+std::string PrepareMap(const std::string& data) {
+  const std::string map = data + "/s0.loc";
+  if (fs::exists(data + "/map_complete")) return map;
+  const std::string bin = BinDir() + "/longmap ";
+  const std::string log = " >> " + data + "/prepare.log 2>&1";
+  for (const std::string& step :
+       {"ingest " + data + "/city/session_00 -o " + data + "/s0.lmap",
+        "train-projection " + data + "/s0.lmap -o " + data + "/s0.lmproj",
+        "export-loc " + data + "/s0.lmap --projection " + data + "/s0.lmproj -o " + map}) {
+    if (std::system((bin + step + log).c_str()) != 0) {
+      ADD_FAILURE() << "preparing the map failed at `" << step << "`:\n"
+                    << ReadFile(data + "/prepare.log");
+      return "";
+    }
+  }
+  std::ofstream(data + "/map_complete") << "ok\n";
+  return map;
+}
+
+TEST_F(DaemonReplayTest, LocalizesAgainstAMapOfAnotherSessionAndSurvivesMapReloads) {
+  const std::string data = *data_;
+  const std::string built_map = PrepareMap(data);
+  ASSERT_FALSE(built_map.empty());
+  // The daemon's map path: replaced by rename (never rewritten in place: it is memory-mapped).
+  const std::string map = Path("current.loc");
+  fs::copy_file(built_map, map, fs::copy_options::overwrite_existing);
+
+  NotifySocket notify(Path("notify_loc.sock"));
+  Child echo = StartEcho("echo_loc", /*timeout_s=*/4.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Child daemon =
+      Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--map", map, "--replay",
+             data + "/city/session_01", "--rate", "1.0", "--report", Path("report_loc.json")},
+            DaemonEnv(notify), Path("daemon_loc"));
+  // A broken map file on SIGHUP is rejected and the running map kept ...
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
+  {
+    std::ofstream(Path("broken.loc")) << "not a localization map";
+    fs::rename(Path("broken.loc"), map);
+  }
+  kill(daemon.pid, SIGHUP);
+  // ... and a good one is swapped in.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  fs::copy_file(built_map, Path("good.loc"), fs::copy_options::overwrite_existing);
+  fs::rename(Path("good.loc"), map);
+  kill(daemon.pid, SIGHUP);
+  ASSERT_EQ(daemon.Wait(60.0), 0) << daemon.err();
+  ASSERT_EQ(echo.Wait(30.0), 0) << echo.err();
+
+  const nlohmann::json report = nlohmann::json::parse(ReadFile(Path("report_loc.json")));
+  const nlohmann::json received = LastJsonLine(echo.out());
+  std::printf("longmapd report: %s\nlongmap echo: %s\n", report.dump().c_str(),
+              received.dump().c_str());
+  if (VioKeptUp(report)) EXPECT_EQ(report["frames_dropped"], 0);
+  EXPECT_EQ(report["localization"]["map_reloads_rejected"], 1);
+  EXPECT_EQ(report["localization"]["map_reloads"], 1);
+  EXPECT_GT(report["localization"]["successes"].get<int>(), 0);
+  EXPECT_GE(report["fusion"]["bootstraps"].get<int>(), 1);
+  EXPECT_EQ(received["frame_id"], "map");
+  EXPECT_EQ(received["received"], report["poses_published"]);
+  const double min_localized_fraction = 0.9;  // after the first localization, same appearance
+  EXPECT_GE(report["localized_fraction"].get<double>(), min_localized_fraction);
+  ASSERT_TRUE(report["ate"].is_object()) << "no map-frame ATE";
+  EXPECT_EQ(report["ate"]["alignment"], "map_ground_truth");  // scored as published
+  const double max_map_ate_rmse_m = 0.1;
+  EXPECT_LT(report["ate"]["rmse_m"].get<double>(), max_map_ate_rmse_m);
+  EXPECT_EQ(notify.Times("RELOADING=1").size(), 2u);
+}
+
+TEST_F(DaemonReplayTest, WithoutRoudiItExitsAtOnceWithAClearMessage) {
+  std::ofstream config(Path("no_roudi.yaml"));
+  config << "roudi: {socket_path: " << Path("no_roudi.sock") << ", wait_timeout_s: 0.5}\n";
+  config.close();
+  const auto start = Clock::now();
+  Child daemon =
+      Spawn({BinDir() + "/longmapd", "--config", Path("no_roudi.yaml"), "--replay", Session()}, {},
+            Path("daemon_4"));
+  EXPECT_EQ(daemon.Wait(20.0), 2);
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  std::printf("gave up after %.2f s\n", seconds);
+  EXPECT_NE(daemon.err().find("RouDi is not running"), std::string::npos) << daemon.err();
+}
+
+TEST_F(DaemonReplayTest, BadConfigIsRejectedWithFileLineAndKey) {
+  std::ofstream config(Path("bad.yaml"));
+  config << "queues:\n  frames: 4\n  framez: 2\n";
+  config.close();
+  Child daemon =
+      Spawn({BinDir() + "/longmapd", "--config", Path("bad.yaml"), "--replay", Session()}, {},
+            Path("daemon_5"));
+  EXPECT_EQ(daemon.Wait(20.0), 1);
+  EXPECT_NE(daemon.err().find(Path("bad.yaml") + ":3: key 'queues.framez' is not a known option"),
+            std::string::npos)
+      << daemon.err();
+}
+
+}  // namespace
+}  // namespace longmap
