@@ -26,7 +26,10 @@ cleanup() {
 trap cleanup EXIT INT TERM
 
 step() { printf '\n== %s\n' "$*" >&2; }
-json_field() { jq -r "$2" "$1"; }
+# --json: the last line of stdout is the JSON object (a human summary may come before it).
+# Numbers are rounded to 3 decimals for the report.
+round3='if type == "number" then (. * 1000 | round) / 1000 else . end'
+json_field() { tail -n 1 "$1" | jq -r "$2 | $round3"; }
 
 mkdir -p "$out"
 start_s=$(date +%s)
@@ -44,7 +47,7 @@ for s in 00 01 02; do
   step "ingesting session_$s (VIO)"
   "$bin/longmap" ingest "$out/sim/session_$s" -o "$out/session_$s.lmap" --json \
     > "$out/ingest_$s.json"
-  printf '   %s frames, %s landmarks, ATE %.3f m over %.0f m, %.1f ms/frame p50\n' \
+  printf '   %s frames, %s landmarks, ATE %s m over %s m, %s ms/frame p50\n' \
     "$(json_field "$out/ingest_$s.json" .frames)" "$(json_field "$out/ingest_$s.json" .landmarks)" \
     "$(json_field "$out/ingest_$s.json" .ate_rmse_m)" \
     "$(json_field "$out/ingest_$s.json" .distance_m)" \
@@ -60,6 +63,10 @@ step "summarizing to ${keep} landmarks"
 step "exporting the localization map"
 "$bin/longmap" export-loc "$out/summary.lmap" -o "$out/demo.locmap" --json > "$out/export.json"
 
+step "localizing every 2nd frame of session_03 independently (recall, false positives)"
+"$bin/longmap" localize "$out/demo.locmap" "$out/sim/session_03" --stride 2 --json \
+  > "$out/localize.json"
+
 step "starting RouDi and longmapd, replaying session_03 at real time"
 export CYCLONEDDS_URI="file://$src/config/cyclonedds.xml"
 roudi_log="$out/roudi.log"
@@ -74,19 +81,25 @@ pids+=($echo_pid)
   --replay "$out/sim/session_03" --rate 1.0 --report "$out/report.json" 2> "$out/longmapd.log"
 wait "$echo_pid" || true
 
-report="$out/report.json"
+report="$out/report.json"  # pretty-printed: read it whole
+report_field() { jq -r "$1 | $round3" "$report"; }
 printf '\nlongmap demo: %d s end to end\n' $(( $(date +%s) - start_s ))
-printf '  map: %s missions aligned of %s, %s landmarks after summarization\n' \
+printf '  map: %s of %s missions aligned, %s loop edges, %s landmarks merged, vertex ATE %s m;\n' \
   "$(json_field "$out/build.json" .aligned_missions)" "$(json_field "$out/build.json" .missions)" \
-  "$(json_field "$out/summarize.json" .landmarks)"
+  "$(json_field "$out/build.json" .loop_edges)" "$(json_field "$out/build.json" .merged_landmarks)" \
+  "$(json_field "$out/build.json" .ate_rmse_m)"
+printf '       %s landmarks after summarization (of %s)\n' \
+  "$(json_field "$out/summarize.json" .after.landmarks)" "$(json_field "$out/build.json" .landmarks)"
 printf '  replay of session_03 (appearance change %s):\n' "$appearance"
-printf '    localized fraction %s, false positives %s, ATE %s m\n' \
-  "$(json_field "$report" .localized_fraction)" "$(json_field "$report" '.false_positives // "n/a"')" \
-  "$(json_field "$report" '.ate_rmse_m // "n/a"')"
+printf '    per-frame localization: recall %s, false positives %s, median error %s m\n' \
+  "$(json_field "$out/localize.json" .recall)" "$(json_field "$out/localize.json" .false_positives)" \
+  "$(json_field "$out/localize.json" .median_position_error_m)"
+printf '    longmapd: localized fraction %s, ATE of the map-frame poses %s m\n' \
+  "$(report_field .localized_fraction)" "$(report_field '.ate.rmse_m // "n/a"')"
 printf '    latency frame -> pose p50 %s ms, p99 %s ms; frames dropped %s of %s\n' \
-  "$(json_field "$report" .latency_ms.p50)" "$(json_field "$report" .latency_ms.p99)" \
-  "$(json_field "$report" .frames_dropped)" "$(json_field "$report" .frames_in)"
+  "$(report_field .latency_ms.p50)" "$(report_field .latency_ms.p99)" \
+  "$(report_field .frames_dropped)" "$(report_field .frames_in)"
 printf '    DDS receive latency (longmap echo) p50 %s ms, p99 %s ms\n' \
-  "$(jq -r '.latency_ms.p50 // "n/a"' "$out/echo.json" 2>/dev/null || echo n/a)" \
-  "$(jq -r '.latency_ms.p99 // "n/a"' "$out/echo.json" 2>/dev/null || echo n/a)"
+  "$(json_field "$out/echo.json" '.latency_ms.p50 // "n/a"' 2>/dev/null || echo n/a)" \
+  "$(json_field "$out/echo.json" '.latency_ms.p99 // "n/a"' 2>/dev/null || echo n/a)"
 printf '  JSON report: %s\n' "$report"
