@@ -9,7 +9,7 @@
 //
 // A query ranks the words of each half by distance, then visits cells in increasing
 // d1(i) + d2(j), the multi-sequence order, until enough candidates or non-empty cells are
-// collected. With the few nearest words per half used here (16), costing all 16 x 16 pairs and
+// collected. With the few nearest words per half used here (8), costing all 8 x 8 pairs and
 // selecting the cheapest non-empty ones gives the same order as the multi-sequence priority
 // queue at a fraction of its cost. An occupancy bitmap skips empty cells without touching memory, and the offsets and entries of the chosen cells are
 // prefetched together, so a query pays roughly one memory latency instead of one per cell. Candidates are then
@@ -46,8 +46,9 @@ enum class CandidateRanking { kHamming, kProjectedL2 };
 
 struct MultiIndexQueryOptions {
   int num_neighbors = -1;        // k; -1 = AutoNumNeighbors(database size), as maplab
-  int words_per_half = 16;       // nearest words per half fed to the multi-sequence search
-                                 // (16 reaches 32's recall at 2/3 of the cost, loc_bench)
+  int words_per_half = 8;        // nearest words per half fed to the multi-sequence search.
+                                 // Paper scale (bench-loc): 8 localizes every query as 16 does
+                                 // (landmark recall 0.52 vs 0.60) at p50 9.6 vs 13.9 ms CPU
   int max_cells = 64;            // stop after this many non-empty cells (maplab: 10 cells)
   int max_candidates = 400;      // ... or once this many candidates are collected
   CandidateRanking ranking = CandidateRanking::kHamming;
