@@ -53,6 +53,9 @@ nlohmann::json ToJson(const DaemonReport& r) {
                  {"max_lateness_ms", r.replay_max_lateness_ms}};
   j["duration_s"] = r.duration_s;
   j["exit_reason"] = r.exit_reason;
+  j["ready_s"] = r.ready_s;
+  j["map_load_s"] = r.map_load_s;
+  j["peak_rss_mb"] = r.peak_rss_mb;
   return j;
 }
 

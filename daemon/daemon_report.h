@@ -12,6 +12,9 @@
 //   stages             the same per stage: driver_to_vio (queueing), vio (tracking + estimator),
 //                      output (odometry -> DDS write), localization_query (BRISK + query)
 //   ate                ATE of the published poses against the dataset's ground truth, when present
+//   ready_s            process start -> READY=1 (map loaded, pipeline up, sensors streaming)
+//   map_load_s         loading and validating the localization map at start
+//   peak_rss_mb        the process's peak resident memory (the mapped map's resident pages count)
 //   ...                plus counters of every queue, the fusion, VIO and the replay.
 
 #include <optional>
@@ -67,6 +70,9 @@ struct DaemonReport {
   uint64_t replay_late_items = 0;
   double replay_max_lateness_ms = 0.0;
   std::string exit_reason;  // "end_of_replay", "sigterm", "error: ..."
+  double ready_s = 0.0;     // 0 when never ready
+  double map_load_s = 0.0;  // 0 without a map
+  double peak_rss_mb = 0.0;
 
   double localized_fraction() const {
     return poses_after_first_localization == 0

@@ -24,6 +24,8 @@
 #include "daemon/pipeline.h"
 #include "daemon/thread_setup.h"
 #include "shared/core/log.h"
+#include "shared/core/resource_usage.h"
+#include "shared/core/time.h"
 
 namespace longmap::daemon {
 namespace {
@@ -52,6 +54,10 @@ int WaitSignal(const sigset_t& set, int timeout_ms) {
 }
 
 int Run(int argc, char** argv) {
+  const core::TimeNs start_ns = core::MonotonicClock::Instance().NowNs();
+  const auto seconds_since_start = [start_ns] {
+    return core::NsToSeconds(core::MonotonicClock::Instance().NowNs() - start_ns);
+  };
   CLI::App app{"longmapd: real-time visual-inertial localization daemon", "longmapd"};
   std::string config_path;
   std::string map_path;
@@ -96,8 +102,11 @@ int Run(int argc, char** argv) {
   InitIceoryxRuntime(options.roudi.runtime_name);
 
   std::optional<LocalizationMapHandle> map;
+  double map_load_s = 0.0;
   if (!options.map.empty()) {
+    const double load_start_s = seconds_since_start();
     auto handle = LoadMapHandle(options.map);
+    map_load_s = seconds_since_start() - load_start_s;
     if (!handle.ok()) return Fail(handle.status().ToString());
     LONGMAP_LOG_INFO("map: {}", handle->description);
     map = std::move(handle).value();
@@ -113,6 +122,7 @@ int Run(int argc, char** argv) {
 
   std::string exit_reason;
   bool ready = false;
+  double ready_s = 0.0;
   while (exit_reason.empty()) {
     const int signal = WaitSignal(signals, 20);
     if (signal == SIGTERM || signal == SIGINT) {
@@ -134,6 +144,7 @@ int Run(int argc, char** argv) {
     }
     if (!ready && pipeline->Streaming()) {
       ready = true;
+      ready_s = seconds_since_start();
       notifier.Ready(std::string(pipeline->has_localization() ? "map loaded, " : "no map, ") +
                      "sensors streaming");
       LONGMAP_LOG_INFO("ready");
@@ -143,7 +154,10 @@ int Run(int argc, char** argv) {
   notifier.Stopping("stopping: " + exit_reason);
   LONGMAP_LOG_INFO("stopping ({})", exit_reason);
   pipeline->Stop();
-  const DaemonReport report = pipeline->Report(exit_reason);
+  DaemonReport report = pipeline->Report(exit_reason);
+  report.ready_s = ready_s;
+  report.map_load_s = map_load_s;
+  report.peak_rss_mb = core::PeakRssMb();
   if (!report_path.empty()) {
     if (core::Status s = WriteReport(report_path, report); !s.ok()) return Fail(s.ToString(), 3);
   }

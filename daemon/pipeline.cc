@@ -45,7 +45,9 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
     p->source_ = &p->opened_->source();
     p->replay_ = nullptr;
     p->rig_ = p->opened_->rig();
-    p->block_ = p->opened_->replay() != nullptr && config.replay.rate == 0.0;
+    p->block_ = p->opened_->paced_by_sink();
+    // The simulator knows its ground truth, so a sim-driven run is scored like a replay.
+    if (p->opened_->sim() != nullptr) p->ground_truth_ = p->opened_->sim()->frames().ground_truth();
   }
   if (p->rig_.cameras.size() > static_cast<size_t>(kMaxCameras)) {
     LONGMAP_LOG_WARN("the rig has {} cameras; longmapd uses the first {}", p->rig_.cameras.size(),
@@ -112,7 +114,9 @@ core::Status Pipeline::Start() {
 }
 
 bool Pipeline::Finished() const {
-  if (!replay_ || !replay_->finished()) return false;
+  const bool source_finished =
+      replay_ ? replay_->finished() : (opened_ != nullptr && opened_->finished());
+  if (!source_finished) return false;
   const uint64_t in = stats_.frames_in.load();
   const uint64_t done = stats_.frames_processed.load() + stats_.frames_dropped.load();
   return done >= in && vio_->Idle() && output_->Idle() &&
@@ -187,30 +191,33 @@ DaemonReport Pipeline::Report(const std::string& exit_reason) const {
     const drivers::replay::ReplayTiming timing = replay_->timing();
     r.replay_late_items = timing.late;
     r.replay_max_lateness_ms = core::NsToMilliseconds(timing.max_lateness_ns);
-    if (ground_truth_ && stopped_) {
-      r.ate_map = ComputeAte(*ground_truth_, output_->map_poses(), *replay_, rig_.time_offset_ns,
-                             "map", T_W_G_ground_truth_);
-      r.ate_odom =
-          ComputeAte(*ground_truth_, output_->odom_poses(), *replay_, rig_.time_offset_ns, "odom");
-    }
   } else {
     r.replay_rate = -1.0;
+  }
+  if (ground_truth_ && stopped_) {
+    const SourceTimeFn source_time = [this](core::TimeNs stamp_ns) {
+      return replay_ ? replay_->RecordingTimeNs(stamp_ns) : opened_->SourceTimeNs(stamp_ns);
+    };
+    r.ate_map = ComputeAte(*ground_truth_, output_->map_poses(), source_time, rig_.time_offset_ns,
+                           "map", T_W_G_ground_truth_);
+    r.ate_odom =
+        ComputeAte(*ground_truth_, output_->odom_poses(), source_time, rig_.time_offset_ns, "odom");
   }
   return r;
 }
 
 std::optional<AteSummary> ComputeAte(const io::Trajectory& ground_truth,
                                      const io::Trajectory& estimate,
-                                     const drivers::replay::ReplaySource& replay,
+                                     const SourceTimeFn& source_time,
                                      core::TimeNs time_offset_ns, const std::string& frame,
                                      const std::optional<core::SE3>& T_W_E) {
   if (estimate.poses.size() < 3) return std::nullopt;
   // Pose stamps are camera stamps on the host clock plus the rig offset; the ground truth is on
-  // the recording's IMU clock: t_rec_imu = RecordingTime(t - offset) + offset.
+  // the source's IMU clock: t_src_imu = SourceTime(t - offset) + offset.
   io::Trajectory est;
   est.source_format = io::TrajectoryFormat::kEuroc;
   for (const io::StampedPose& p : estimate.poses) {
-    const std::optional<core::TimeNs> t = replay.RecordingTimeNs(p.t_ns - time_offset_ns);
+    const std::optional<core::TimeNs> t = source_time(p.t_ns - time_offset_ns);
     if (!t) continue;
     io::StampedPose q = p;
     q.t_ns = *t + time_offset_ns;

@@ -9,6 +9,7 @@
 // (ipc.h) before Create.
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -91,13 +92,16 @@ class Pipeline {
   int64_t stop_ns_ = 0;
 };
 
-// The ATE of `estimate` (stamps on the IMU clock of the replay's host time line) against the
-// dataset's ground truth, after mapping stamps back to recording time. With T_W_E (the estimate's
+// A delivered host stamp -> the source's own time (the clock of its ground truth), or nullopt.
+using SourceTimeFn = std::function<std::optional<core::TimeNs>(core::TimeNs)>;
+
+// The ATE of `estimate` (stamps on the IMU clock of the source's host time line) against the
+// source's ground truth, after mapping stamps back to the source's time. With T_W_E (the estimate's
 // frame in the ground-truth world, known from the map) the poses are scored as published;
 // without it they are SE(3)-aligned first.
 std::optional<AteSummary> ComputeAte(const io::Trajectory& ground_truth,
                                      const io::Trajectory& estimate,
-                                     const drivers::replay::ReplaySource& replay,
+                                     const SourceTimeFn& source_time,
                                      core::TimeNs time_offset_ns, const std::string& frame,
                                      const std::optional<core::SE3>& T_W_E = std::nullopt);
 

@@ -21,3 +21,4 @@ longmap_add_library(drivers_usb_imu
   DEPS longmap::drivers PkgConfig::LIBUSB Threads::Threads)
 
 add_subdirectory(replay)  # ASL / ROS1-bag replay and the recorder
+add_subdirectory(sim)  # the simulator as a live source

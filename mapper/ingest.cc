@@ -5,8 +5,8 @@
 #include <string>
 #include <utility>
 
-#include <time.h>
 
+#include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
 #include "shared/eval/ate.h"
 
@@ -17,12 +17,6 @@ double MsSince(core::TimeNs start_ns) {
   return core::NsToMilliseconds(core::MonotonicClock::Instance().NowNs() - start_ns);
 }
 core::TimeNs Now() { return core::MonotonicClock::Instance().NowNs(); }
-// CPU time consumed by the calling thread (ns).
-core::TimeNs ThreadCpuNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<core::TimeNs>(ts.tv_sec) * core::kNsPerSecond + ts.tv_nsec;
-}
 
 // The rig the VIO and the mission use: camera 0, plus camera 1 for stereo (the front end reads
 // no further cameras, and a vertex has one frame per mission camera).
@@ -87,15 +81,6 @@ core::Status AddCameraKeypoints(const features::BriskDescriber& brisk, const cv:
 }
 
 }  // namespace
-
-double Percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const double clamped = std::clamp(q, 0.0, 1.0);
-  const size_t k = std::min(values.size() - 1,
-                            static_cast<size_t>(clamped * static_cast<double>(values.size() - 1) + 0.5));
-  return values[k];
-}
 
 core::Expected<TrajectoryAccuracy> EvaluateMissionAccuracy(const map::Map& map,
                                                            const map::MissionId& mission_id,
@@ -200,7 +185,7 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
       LONGMAP_RETURN_IF_ERROR(estimator.AddImu(imu[next_imu]));
       ++next_imu;
     }
-    const core::TimeNs cpu_start = ThreadCpuNs();
+    const core::TimeNs cpu_start = core::ThreadCpuNs();
     start = Now();
     LONGMAP_ASSIGN_OR_RETURN(const vio::FrameObservations observations,
                              frontend->Process(t_ns, images));
@@ -208,7 +193,7 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
     start = Now();
     LONGMAP_ASSIGN_OR_RETURN(const vio::VioResult vio, estimator.AddFrame(observations));
     const double vio_ms = MsSince(start);
-    result.timings.frame_cpu_ms.push_back(core::NsToMilliseconds(ThreadCpuNs() - cpu_start));
+    result.timings.frame_cpu_ms.push_back(core::NsToMilliseconds(core::ThreadCpuNs() - cpu_start));
     result.timings.frontend_ms.push_back(frontend_ms);
     result.timings.vio_ms.push_back(vio_ms);
     result.timings.frame_ms.push_back(frontend_ms + vio_ms);

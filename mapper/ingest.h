@@ -121,7 +121,4 @@ core::Expected<TrajectoryAccuracy> EvaluateMissionAccuracy(const map::Map& map,
                                                            const map::MissionId& mission_id,
                                                            eval::AlignmentMethod alignment);
 
-// The q-quantile (0..1) of `values` by nearest rank; 0 for none.
-double Percentile(std::vector<double> values, double q);
-
 }  // namespace longmap::mapper

@@ -55,6 +55,7 @@ core::Status ReadIngestOptions(core::YamlOptionsReader* reader, IngestOptions* o
   vio.Read("keyframe_max_interval_s", &v.keyframes.max_interval_s);
   vio.Read("huber_px", &v.optimizer.huber_px);
   vio.Read("max_iterations", &v.optimizer.max_iterations);
+  vio.Read("max_mono_iterations", &v.optimizer.max_mono_iterations);
   vio.Read("max_newest_only_iterations", &v.optimizer.max_newest_only_iterations);
   vio.Read("max_reprojection_error_px", &v.optimizer.max_reprojection_error_px);
   vio.Read("init_window_s", &v.init_window_s);

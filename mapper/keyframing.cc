@@ -1,6 +1,8 @@
 #include "mapper/keyframing.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <unordered_set>
 
@@ -17,9 +19,9 @@ bool HasLoopClosure(const map::Map& map, const map::VertexId& id) {
 }
 
 // Merges the vertices strictly between keyframes `a` and `b` (consecutive keyframes of one
-// mission) into `a`.
+// mission into `a`. The landmarks the dropped vertices observed go into *touched.
 core::Status MergeRun(map::Map* map, const map::VertexId& a, const map::VertexId& b,
-                      KeyframingResult* result) {
+                      KeyframingResult* result, std::unordered_set<map::LandmarkId>* touched) {
   std::vector<map::VertexId> chain = {a};
   while (chain.back() != b) chain.push_back(map->NextVertex(chain.back()));
   if (chain.size() == 2) return core::Status::Ok();
@@ -70,7 +72,11 @@ core::Status MergeRun(map::Map* map, const map::VertexId& a, const map::VertexId
   // vertices are not kept) and its observations.
   for (size_t i = 1; i + 1 < chain.size(); ++i) {
     for (const map::VisualFrame& f : map->vertex(chain[i]).frames) {
-      for (const map::LandmarkId& l : f.landmark_ids) result->observations_removed += l.valid() ? 1 : 0;
+      for (const map::LandmarkId& l : f.landmark_ids) {
+        if (!l.valid()) continue;
+        ++result->observations_removed;
+        touched->insert(l);
+      }
     }
     for (const map::EdgeId& e : map->VertexEdges(chain[i])) {
       result->loop_closure_edges_removed += map->edge(e).type() == map::EdgeType::kLoopClosure ? 1 : 0;
@@ -80,6 +86,55 @@ core::Status MergeRun(map::Map* map, const map::VertexId& a, const map::VertexId
   if (merged_imu) LONGMAP_RETURN_IF_ERROR(map->AddEdge(std::move(*merged_imu)));
   if (merged_rel) LONGMAP_RETURN_IF_ERROR(map->AddEdge(std::move(*merged_rel)));
   return core::Status::Ok();
+}
+
+// Rule 5 (keyframing.h) for one landmark: while it has fewer than `min_observations` observations
+// from kept vertices, keeps the dropped observer farthest (in G) from its kept observers.
+void SupportLandmark(const map::Map& map, const map::Landmark& landmark, int min_observations,
+                     std::unordered_set<map::VertexId>* kept, std::vector<map::VertexId>* promoted) {
+  if (static_cast<int>(landmark.observations.size()) < min_observations) return;
+  int kept_observations = 0;
+  std::vector<Eigen::Vector3d> kept_positions;
+  struct Candidate {
+    map::VertexId id;
+    core::TimeNs t_ns;
+    int observations;
+  };
+  std::vector<Candidate> dropped;
+  for (const map::Observation& o : landmark.observations) {
+    if (kept->count(o.vertex_id)) {
+      ++kept_observations;
+      kept_positions.push_back(map.T_G_I(o.vertex_id).t());
+      continue;
+    }
+    auto it = std::find_if(dropped.begin(), dropped.end(), [&o](const Candidate& c) { return c.id == o.vertex_id; });
+    if (it == dropped.end()) dropped.push_back({o.vertex_id, map.vertex(o.vertex_id).t_ns, 1});
+    else ++it->observations;
+  }
+  if (kept_observations >= min_observations) return;
+  // Backlink order is unspecified (it changes with a save/load): sort for a deterministic choice.
+  std::sort(dropped.begin(), dropped.end(), [](const Candidate& a, const Candidate& b) {
+    return a.t_ns != b.t_ns ? a.t_ns < b.t_ns : a.id < b.id;
+  });
+  while (kept_observations < min_observations && !dropped.empty()) {
+    size_t best = 0;  // with no kept observer yet: the earliest
+    double best_distance_m = -1.0;
+    for (size_t i = 0; !kept_positions.empty() && i < dropped.size(); ++i) {
+      const Eigen::Vector3d p = map.T_G_I(dropped[i].id).t();
+      double nearest_m = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& q : kept_positions) nearest_m = std::min(nearest_m, (p - q).norm());
+      if (nearest_m > best_distance_m) {
+        best_distance_m = nearest_m;
+        best = i;
+      }
+    }
+    const Candidate chosen = dropped[best];
+    dropped.erase(dropped.begin() + static_cast<std::ptrdiff_t>(best));
+    kept->insert(chosen.id);
+    promoted->push_back(chosen.id);
+    kept_observations += chosen.observations;
+    kept_positions.push_back(map.T_G_I(chosen.id).t());
+  }
 }
 
 }  // namespace
@@ -93,6 +148,10 @@ core::Status KeyframingOptions::Validate() const {
   }
   if (kf_every_nth < 1) {
     return core::InvalidArgument("kf_every_nth: expected >= 1, got " + std::to_string(kf_every_nth));
+  }
+  if (kf_min_landmark_observations < 0) {
+    return core::InvalidArgument("kf_min_landmark_observations: expected >= 0, got " +
+                                 std::to_string(kf_min_landmark_observations));
   }
   if (kf_min_shared_landmarks < 0) {
     return core::InvalidArgument("kf_min_shared_landmarks: expected >= 0, got " +
@@ -110,12 +169,13 @@ const char* KeyframeReasonName(KeyframeReason reason) {
     case KeyframeReason::kRotation: return "rotation";
     case KeyframeReason::kLoopClosure: return "loop_closure";
     case KeyframeReason::kLast: return "last";
+    case KeyframeReason::kLandmarkSupport: return "landmark_support";
   }
   return "?";
 }
 
-std::vector<Keyframe> SelectKeyframes(const map::Map& map, const map::MissionId& mission,
-                                      const KeyframingOptions& options) {
+std::vector<Keyframe> SelectKeyframesByRules(const map::Map& map, const map::MissionId& mission,
+                                             const KeyframingOptions& options) {
   const std::vector<map::VertexId>& order = map.MissionVertices(mission);
   std::vector<Keyframe> keyframes;
   if (order.empty()) return keyframes;
@@ -165,19 +225,69 @@ std::vector<Keyframe> SelectKeyframes(const map::Map& map, const map::MissionId&
   return keyframes;
 }
 
+std::unordered_map<map::MissionId, std::vector<Keyframe>> SelectAllKeyframes(const map::Map& map,
+                                                                             const KeyframingOptions& options) {
+  std::unordered_map<map::MissionId, std::vector<Keyframe>> selection;
+  std::unordered_set<map::VertexId> kept;
+  for (const map::MissionId& mission : map.mission_ids()) {
+    std::vector<Keyframe>& keyframes = selection[mission] = SelectKeyframesByRules(map, mission, options);
+    for (const Keyframe& k : keyframes) kept.insert(k.id);
+  }
+  if (options.kf_min_landmark_observations == 0) return selection;
+
+  std::vector<map::VertexId> promoted;
+  std::unordered_set<map::LandmarkId> visited;
+  for (const map::MissionId& mission : map.mission_ids()) {
+    for (const map::VertexId& v : map.MissionVertices(mission)) {
+      for (const map::VisualFrame& f : map.vertex(v).frames) {
+        for (const map::LandmarkId& l : f.landmark_ids) {
+          if (!l.valid() || !visited.insert(l).second) continue;
+          SupportLandmark(map, map.landmark(l), options.kf_min_landmark_observations, &kept, &promoted);
+        }
+      }
+    }
+  }
+  for (const map::VertexId& v : promoted) {
+    selection[map.vertex(v).mission_id].push_back({v, KeyframeReason::kLandmarkSupport});
+  }
+  for (auto& [mission, keyframes] : selection) {
+    std::sort(keyframes.begin(), keyframes.end(), [&map](const Keyframe& a, const Keyframe& b) {
+      return map.vertex(a.id).t_ns < map.vertex(b.id).t_ns;
+    });
+  }
+  return selection;
+}
+
+std::vector<Keyframe> SelectKeyframes(const map::Map& map, const map::MissionId& mission,
+                                      const KeyframingOptions& options) {
+  return SelectAllKeyframes(map, options)[mission];
+}
+
 core::Expected<KeyframingResult> KeyframeMap(map::Map* map, const KeyframingOptions& options,
                                              core::ProgressReporter* progress) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
   KeyframingResult result;
   result.vertices_before = static_cast<int64_t>(map->num_vertices());
+  result.observations_before = static_cast<int64_t>(map->num_observations());
+  const std::unordered_map<map::MissionId, std::vector<Keyframe>> selection = SelectAllKeyframes(*map, options);
+  std::unordered_set<map::LandmarkId> touched;
   for (const map::MissionId& mission : map->mission_ids()) {
-    const std::vector<Keyframe> keyframes = SelectKeyframes(*map, mission, options);
+    const std::vector<Keyframe>& keyframes = selection.at(mission);
+    for (const Keyframe& k : keyframes) result.support_keyframes += k.reason == KeyframeReason::kLandmarkSupport;
     for (size_t k = 0; k + 1 < keyframes.size(); ++k) {
-      LONGMAP_RETURN_IF_ERROR(MergeRun(map, keyframes[k].id, keyframes[k + 1].id, &result));
+      LONGMAP_RETURN_IF_ERROR(MergeRun(map, keyframes[k].id, keyframes[k + 1].id, &result, &touched));
       if (progress != nullptr) progress->Update(static_cast<int64_t>(result.vertices_before - map->num_vertices()));
     }
   }
+  // Orphans: landmarks whose every observer was dropped.
+  for (const map::LandmarkId& l : touched) {
+    if (map->landmark(l).observations.empty()) {
+      LONGMAP_RETURN_IF_ERROR(map->RemoveLandmark(l));
+      ++result.landmarks_removed;
+    }
+  }
   result.vertices_after = static_cast<int64_t>(map->num_vertices());
+  result.observations_after = static_cast<int64_t>(map->num_observations());
   return result;
 }
 

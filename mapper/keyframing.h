@@ -7,19 +7,36 @@
 //   3. it is at least kf_distance_m from the last keyframe, or
 //   4. it is rotated at least kf_rotation_deg from the last keyframe;
 // plus (maplab 2.0) vertices with a loop-closure edge. The first and the last vertex are always
-// kept. Every other vertex is merged into the keyframe before it:
+// kept.
+//
+// What "keeps every observation" means here. A keypoint is a measurement taken from its vertex's
+// pose; re-attaching it to another pose would make it a wrong measurement, so an observation can
+// only be kept by keeping its vertex. What a robot needs from the map is the landmarks' support:
+// a landmark that had enough observations to be usable (landmark quality's min_observers, 4)
+// must not lose it to keyframing. So, on top of maplab's rules:
+//   5. landmark support: every landmark with at least kf_min_landmark_observations observations
+//      keeps at least that many. Where the rules above would leave it fewer, dropped vertices
+//      observing it become keyframes (reason kLandmarkSupport), chosen to spread its
+//      observations in time (each time the dropped observer farthest in time from the kept
+//      ones: the widest baseline). Landmarks are visited in the order vertices first see them.
+//      This pass only adds keyframes; the rule pass is maplab's, unchanged.
+// Then every observation of a kept vertex is kept untouched; the observations of dropped
+// vertices leave with them (counted); a landmark left with no observation at all (only possible
+// for one that had fewer than kf_min_landmark_observations) is removed and counted, as maplab's
+// mergeNeighboringVertices removes orphaned landmarks. kf_min_landmark_observations = 0 gives
+// maplab's behaviour exactly.
+//
+// Every dropped vertex is merged into the keyframe before it:
 //  - IMU edges along the dropped run are concatenated into one edge (no sample lost);
 //  - relative-pose edges are composed, T_A_C = T_A_B * T_B_C, with the covariance propagated to
 //    first order, Cov_AC = Ad(T_BC^-1) Cov_AB Ad(T_BC^-1)^T + Cov_BC (right perturbations);
 //    if a link of the run has no relative-pose edge, the run gets none (as in maplab);
 //  - landmarks stay where they are: they are stored in the mission frame, not in a vertex, so a
-//    vertex's removal never moves or deletes one;
-//  - the keypoints of a dropped vertex are measurements taken from the dropped pose and cannot
-//    be re-attached to another pose without becoming wrong, so, as in maplab's
-//    mergeNeighboringVertices, they leave with their vertex; their count is reported.
+//    vertex's removal never moves one.
 // The ground-truth pose is not read (vertex.h).
 
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "shared/core/progress.h"
@@ -34,12 +51,18 @@ struct KeyframingOptions {
   int kf_every_nth = 10;               // consecutive dropped vertices that force a keyframe
   int kf_min_shared_landmarks = 20;    // landmarks co-observed with the last keyframe
   bool keep_loop_closure_vertices = true;  // maplab 2.0: a vertex with an LC edge is a keyframe
+  // Observations (backlinks, as landmark quality counts them) a landmark that has at least this
+  // many keeps; 0 turns the landmark-support rule off. Keep it equal to the landmark-quality
+  // min_observers, so that keyframing never turns a landmark bad by observation count.
+  int kf_min_landmark_observations = 4;
 
   core::Status Validate() const;
 };
 
 // Why a vertex was kept.
-enum class KeyframeReason { kFirst, kEveryNth, kFewSharedLandmarks, kDistance, kRotation, kLoopClosure, kLast };
+enum class KeyframeReason {
+  kFirst, kEveryNth, kFewSharedLandmarks, kDistance, kRotation, kLoopClosure, kLast, kLandmarkSupport
+};
 const char* KeyframeReasonName(KeyframeReason reason);
 
 struct Keyframe {
@@ -47,14 +70,25 @@ struct Keyframe {
   KeyframeReason reason;
 };
 
-// The keyframes of one mission, in time order (reads the map only).
+// Rules 1-4, loop closures, first and last, on one mission: maplab's selection (reads the map).
+std::vector<Keyframe> SelectKeyframesByRules(const map::Map& map, const map::MissionId& mission,
+                                             const KeyframingOptions& options);
+// The full selection (rules, then landmark support) of every mission, each in time order. The
+// support rule looks across missions: a landmark's observations from any mission count.
+std::unordered_map<map::MissionId, std::vector<Keyframe>> SelectAllKeyframes(const map::Map& map,
+                                                                             const KeyframingOptions& options);
+// SelectAllKeyframes(map, options)[mission].
 std::vector<Keyframe> SelectKeyframes(const map::Map& map, const map::MissionId& mission,
                                       const KeyframingOptions& options);
 
 struct KeyframingResult {
   int64_t vertices_before = 0;
   int64_t vertices_after = 0;
+  int64_t support_keyframes = 0;     // vertices kept by the landmark-support rule alone
+  int64_t observations_before = 0;
+  int64_t observations_after = 0;    // = before - removed: those of the kept vertices, all of them
   int64_t observations_removed = 0;  // keypoint observations of the dropped vertices
+  int64_t landmarks_removed = 0;     // left with no observation (had fewer than the support minimum)
   int64_t imu_edges_merged = 0;      // IMU edges replaced by concatenations
   int64_t relative_pose_edges_merged = 0;
   int64_t relative_pose_edges_dropped = 0;  // from runs with a missing relative-pose link

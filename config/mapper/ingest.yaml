@@ -12,7 +12,7 @@ features:                    # front end (shared/features, shared/vio/visual_fro
   nms_radius_px: 8.0         # minimum distance of a new corner to any feature (px)
   fast_threshold: 20         # FAST threshold (grey levels)
   min_fast_threshold: 7      # retry threshold in cells short of corners (grey levels)
-  klt_window_size_px: 11     # KLT window per pyramid level (px, odd)
+  klt_window_size_px: 9      # KLT window per pyramid level (px, odd)
   klt_max_level: 2           # coarsest KLT pyramid level (0-based)
   max_forward_backward_error_px: 0.5  # KLT round-trip limit (px)
   ransac_threshold_px: 1.0   # epipolar inlier threshold of the 2-point RANSAC (px)
@@ -29,7 +29,8 @@ vio:                         # estimator (shared/vio/vio_estimator.h)
   keyframe_min_shared_ratio: 0.75  # fraction of the last keyframe's tracks still seen
   keyframe_max_interval_s: 0.5     # longest time between keyframes (s)
   huber_px: 1.5              # Huber threshold of the reprojection error (px)
-  max_iterations: 5          # LM iterations of a window solve
+  max_iterations: 2          # LM iterations of a window solve (stereo)
+  max_mono_iterations: 5     # LM iterations of a window solve (mono: its scale converges slowly)
   max_newest_only_iterations: 4    # LM iterations of a newest-frame-only solve
   max_reprojection_error_px: 3.0   # observations beyond this are removed from the window (px)
   init_window_s: 1.0         # stereo dynamic initialization window (s)

@@ -44,6 +44,39 @@ core::Expected<dds_entity_t> MakeTopic(Participant* participant, TopicType type,
   return t;
 }
 
+// The topic and, on it, the writer or reader that `create` makes (dds_create_writer or
+// dds_create_reader: same signature), both with MakeQos(history_depth). `kind` ("writer",
+// "reader") names the endpoint in the error; on failure the topic is deleted again.
+struct Endpoint {
+  dds_entity_t topic;
+  dds_entity_t entity;
+};
+using CreateEndpointFunction = dds_entity_t (*)(dds_entity_t, dds_entity_t, const dds_qos_t*,
+                                                const dds_listener_t*);
+
+core::Expected<Endpoint> MakeEndpoint(Participant* participant, TopicType type,
+                                      const std::string& topic, int history_depth,
+                                      CreateEndpointFunction create, const char* kind) {
+  dds_qos_t* qos = MakeQos(history_depth);
+  const core::Expected<dds_entity_t> t = MakeTopic(participant, type, topic, qos);
+  if (!t.ok()) {
+    dds_delete_qos(qos);
+    return t.status();
+  }
+  const dds_entity_t e = create(participant->handle(), *t, qos, nullptr);
+  dds_delete_qos(qos);
+  if (e < 0) {
+    dds_delete(*t);
+    return DdsError(std::string("DDS ") + kind + " on '" + topic + "'", e);
+  }
+  return Endpoint{*t, e};
+}
+
+core::Status WriteSample(dds_entity_t writer, const void* msg, const char* type_name) {
+  const dds_return_t rc = dds_write(writer, msg);
+  return rc < 0 ? DdsError(std::string("dds_write(") + type_name + ")", rc) : core::Status::Ok();
+}
+
 void ToDds(const core::SE3& T, geometry_msgs_msg_dds__Pose_* pose) {
   pose->position.x = T.t().x();
   pose->position.y = T.t().y();
@@ -67,6 +100,13 @@ void ToDds(core::TimeNs t_ns, const std::string& frame_id, std_msgs_msg_dds__Hea
   header->frame_id = const_cast<char*>(frame_id.c_str());  // read only by dds_write
 }
 
+std::string Str(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
+
+void FromDds(const std_msgs_msg_dds__Header_& header, core::TimeNs* t_ns, std::string* frame_id) {
+  *t_ns = JoinStamp(header.stamp.sec, header.stamp.nanosec);
+  *frame_id = Str(header.frame_id);
+}
+
 void CopyCovariance(const core::Matrix6d& from, double* to) {
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 6; ++c) to[r * 6 + c] = from(r, c);
@@ -80,8 +120,6 @@ core::Matrix6d CovarianceFrom(const double* from) {
   }
   return m;
 }
-
-std::string Str(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
 
 }  // namespace
 
@@ -122,16 +160,9 @@ Participant::~Participant() { dds_delete(handle_); }
 core::Expected<std::unique_ptr<Writer>> Writer::Create(Participant* participant, TopicType type,
                                                        const std::string& topic,
                                                        int history_depth) {
-  dds_qos_t* qos = MakeQos(history_depth);
-  auto t = MakeTopic(participant, type, topic, qos);
-  if (!t.ok()) {
-    dds_delete_qos(qos);
-    return t.status();
-  }
-  const dds_entity_t w = dds_create_writer(participant->handle(), *t, qos, nullptr);
-  dds_delete_qos(qos);
-  if (w < 0) return DdsError("DDS writer on '" + topic + "'", w);
-  return std::unique_ptr<Writer>(new Writer(*t, w, type));
+  LONGMAP_ASSIGN_OR_RETURN(const Endpoint w, MakeEndpoint(participant, type, topic, history_depth,
+                                                          &dds_create_writer, "writer"));
+  return std::unique_ptr<Writer>(new Writer(w.topic, w.entity, type));
 }
 
 Writer::~Writer() {
@@ -150,8 +181,7 @@ core::Status Writer::Write(const PoseStampedData& d) {
   geometry_msgs_msg_dds__PoseStamped_ msg{};
   ToDds(d.stamp_ns, d.frame_id, &msg.header);
   ToDds(d.pose, &msg.pose);
-  const dds_return_t rc = dds_write(writer_, &msg);
-  return rc < 0 ? DdsError("dds_write(PoseStamped)", rc) : core::Status::Ok();
+  return WriteSample(writer_, &msg, "PoseStamped");
 }
 
 core::Status Writer::Write(const OdometryData& d) {
@@ -164,8 +194,7 @@ core::Status Writer::Write(const OdometryData& d) {
   msg.twist.twist.linear = {d.linear_mps.x(), d.linear_mps.y(), d.linear_mps.z()};
   msg.twist.twist.angular = {d.angular_radps.x(), d.angular_radps.y(), d.angular_radps.z()};
   CopyCovariance(d.twist_covariance, msg.twist.covariance);
-  const dds_return_t rc = dds_write(writer_, &msg);
-  return rc < 0 ? DdsError("dds_write(Odometry)", rc) : core::Status::Ok();
+  return WriteSample(writer_, &msg, "Odometry");
 }
 
 core::Status Writer::Write(const StatusData& d) {
@@ -191,28 +220,22 @@ core::Status Writer::Write(const StatusData& d) {
   msg.latency_max_ms = d.latency_max_ms;
   msg.vio_p50_ms = d.vio_p50_ms;
   msg.localization_p50_ms = d.localization_p50_ms;
-  const dds_return_t rc = dds_write(writer_, &msg);
-  return rc < 0 ? DdsError("dds_write(Status)", rc) : core::Status::Ok();
+  return WriteSample(writer_, &msg, "Status");
 }
 
 core::Expected<std::unique_ptr<Reader>> Reader::Create(Participant* participant, TopicType type,
                                                        const std::string& topic,
                                                        int history_depth) {
-  dds_qos_t* qos = MakeQos(history_depth);
-  auto t = MakeTopic(participant, type, topic, qos);
-  if (!t.ok()) {
-    dds_delete_qos(qos);
-    return t.status();
-  }
-  const dds_entity_t r = dds_create_reader(participant->handle(), *t, qos, nullptr);
-  dds_delete_qos(qos);
-  if (r < 0) return DdsError("DDS reader on '" + topic + "'", r);
+  LONGMAP_ASSIGN_OR_RETURN(
+      const Endpoint endpoint,
+      MakeEndpoint(participant, type, topic, history_depth, &dds_create_reader, "reader"));
+  const dds_entity_t r = endpoint.entity;
   const dds_entity_t ws = dds_create_waitset(participant->handle());
   const dds_entity_t cond = dds_create_readcondition(r, DDS_ANY_STATE);
   if (ws < 0 || cond < 0) return DdsError("DDS waitset on '" + topic + "'", ws < 0 ? ws : cond);
   const dds_return_t rc = dds_waitset_attach(ws, cond, r);
   if (rc < 0) return DdsError("DDS waitset attach on '" + topic + "'", rc);
-  return std::unique_ptr<Reader>(new Reader(*t, r, ws, type));
+  return std::unique_ptr<Reader>(new Reader(endpoint.topic, r, ws, type));
 }
 
 Reader::~Reader() {
@@ -242,15 +265,14 @@ core::Expected<std::optional<ReceivedSample>> Reader::Take(core::TimeNs timeout_
         switch (type_) {
           case TopicType::kPoseStamped: {
             const auto* m = static_cast<const geometry_msgs_msg_dds__PoseStamped_*>(samples[0]);
-            out.pose = {JoinStamp(m->header.stamp.sec, m->header.stamp.nanosec),
-                        Str(m->header.frame_id), FromDds(m->pose)};
+            FromDds(m->header, &out.pose.stamp_ns, &out.pose.frame_id);
+            out.pose.pose = FromDds(m->pose);
             break;
           }
           case TopicType::kOdometry: {
             const auto* m = static_cast<const nav_msgs_msg_dds__Odometry_*>(samples[0]);
             OdometryData& o = out.odometry;
-            o.stamp_ns = JoinStamp(m->header.stamp.sec, m->header.stamp.nanosec);
-            o.frame_id = Str(m->header.frame_id);
+            FromDds(m->header, &o.stamp_ns, &o.frame_id);
             o.child_frame_id = Str(m->child_frame_id);
             o.pose = FromDds(m->pose.pose);
             o.pose_covariance = CovarianceFrom(m->pose.covariance);
@@ -265,8 +287,7 @@ core::Expected<std::optional<ReceivedSample>> Reader::Take(core::TimeNs timeout_
           case TopicType::kStatus: {
             const auto* m = static_cast<const longmap_msgs_msg_dds__Status_*>(samples[0]);
             StatusData& s = out.status;
-            s.stamp_ns = JoinStamp(m->header.stamp.sec, m->header.stamp.nanosec);
-            s.frame_id = Str(m->header.frame_id);
+            FromDds(m->header, &s.stamp_ns, &s.frame_id);
             s.localization_state = m->localization_state;
             s.localization_state_name = Str(m->localization_state_name);
             s.vio_status = m->vio_status;

@@ -48,4 +48,5 @@ set_source_files_properties(rosbag_reader.cc PROPERTIES COMPILE_OPTIONS "-std=gn
 
 longmap_add_library(drivers_record
   SOURCES dataset_recorder.cc source_config.cc
-  DEPS longmap::drivers_replay longmap::drivers_v4l2 longmap::drivers_usb_imu longmap::io)
+  DEPS longmap::drivers_replay longmap::drivers_v4l2 longmap::drivers_usb_imu longmap::drivers_sim
+       longmap::io)

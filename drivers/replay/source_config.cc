@@ -75,6 +75,32 @@ void ReadCamera(const YAML::Node& node, const std::string& source, const std::st
   config->cameras.push_back(std::move(camera));
 }
 
+void ReadSim(core::YamlOptionsReader& reader, sim::CitySimOptions* options) {
+  longmap::sim::CityDatasetOptions& d = options->dataset;
+  int64_t seed = static_cast<int64_t>(d.seed);
+  std::string route = "own";
+  reader.Read("seed", &seed);
+  reader.Read("sessions", &d.sessions);
+  reader.Read("session", &options->session);
+  reader.Read("duration_s", &d.duration_s);
+  reader.Read("stereo", &d.stereo);
+  reader.Read("route", &route);
+  reader.Read("appearance_change", &d.appearance_change);
+  reader.Read("threads", &d.render.num_threads);
+  if (seed < 0) reader.Fail("seed", "must be >= 0, got " + std::to_string(seed));
+  d.seed = static_cast<uint64_t>(seed);
+  const core::Expected<longmap::sim::RouteMode> mode = longmap::sim::RouteModeFromName(route);
+  if (mode.ok()) {
+    d.route = *mode;
+  } else {
+    reader.Fail("route", "must be own or shared, got '" + route + "'");
+  }
+  if (d.render.num_threads < 1) {
+    reader.Fail("threads", "must be >= 1, got " + std::to_string(d.render.num_threads));
+  }
+  d.city.num_threads = d.render.num_threads;  // as `longmap sim city --threads`
+}
+
 }  // namespace
 
 const char* SourceTypeName(SourceType type) {
@@ -85,6 +111,8 @@ const char* SourceTypeName(SourceType type) {
       return "rosbag";
     case SourceType::kLive:
       return "live";
+    case SourceType::kSim:
+      return "sim";
   }
   return "unknown";
 }
@@ -102,11 +130,14 @@ core::Expected<SourceConfig> ReadSourceConfig(const std::string& path) {
     config.type = SourceType::kRosbag;
   } else if (type == "live") {
     config.type = SourceType::kLive;
+  } else if (type == "sim") {
+    config.type = SourceType::kSim;
   } else if (reader.Has("source")) {
-    reader.Fail("source", "must be asl, rosbag or live, got '" + type + "'");
+    reader.Fail("source", "must be asl, rosbag, live or sim, got '" + type + "'");
   }
   core::Status cameras_status;
-  if (config.type == SourceType::kAsl || config.type == SourceType::kRosbag) {
+  if (config.type == SourceType::kAsl || config.type == SourceType::kRosbag ||
+      config.type == SourceType::kSim) {
     core::YamlOptionsReader& replay = reader.Child("replay");
     replay.Read("rate", &config.replay.rate);
     replay.Read("restamp_to_host", &config.replay.restamp_to_host);
@@ -121,6 +152,8 @@ core::Expected<SourceConfig> ReadSourceConfig(const std::string& path) {
     bag.Read("calibration_imu", &config.calibration_imu);
     bag.Read("image_topics", &config.topics.image_topics);
     bag.Read("imu_topic", &config.topics.imu_topic);
+  } else if (config.type == SourceType::kSim) {
+    ReadSim(reader.Child("sim"), &config.sim);
   } else {
     core::YamlOptionsReader& live = reader.Child("live");
     live.ReadRequired("calibration", &config.calibration);
@@ -152,6 +185,9 @@ core::Expected<SourceConfig> ReadSourceConfig(const std::string& path) {
   LONGMAP_RETURN_IF_ERROR(cameras_status);
   LONGMAP_RETURN_IF_ERROR(config.replay.Validate().WithContext(path));
   LONGMAP_RETURN_IF_ERROR(config.topics.Validate().WithContext(path));
+  if (config.type == SourceType::kSim) {
+    LONGMAP_RETURN_IF_ERROR(config.sim.Validate().WithContext(path));
+  }
   config.path = Resolve(path, config.path);
   config.calibration = Resolve(path, config.calibration);
   config.calibration_imu = Resolve(path, config.calibration_imu);
@@ -167,6 +203,11 @@ class ReplayOpenedSource final : public OpenedSource {
   SensorSource& source() override { return *source_; }
   const sensors::Rig& rig() const override { return source_->data().rig(); }
   ReplaySource* replay() override { return source_.get(); }
+  bool finished() const override { return source_->finished(); }
+  std::optional<core::TimeNs> SourceTimeNs(core::TimeNs stamp_ns) const override {
+    return source_->RecordingTimeNs(stamp_ns);
+  }
+  bool paced_by_sink() const override { return source_->options().rate == 0.0; }
   std::string Describe() const override { return description_; }
 
  private:
@@ -275,11 +316,53 @@ core::Expected<std::unique_ptr<OpenedSource>> OpenLive(const SourceConfig& confi
   return std::unique_ptr<OpenedSource>(std::move(live));
 }
 
+class SimOpenedSource final : public OpenedSource {
+ public:
+  SimOpenedSource(std::unique_ptr<sim::SimSource> source, std::string description)
+      : source_(std::move(source)), description_(std::move(description)) {}
+  SensorSource& source() override { return *source_; }
+  const sensors::Rig& rig() const override { return source_->frames().rig(); }
+  ReplaySource* replay() override { return nullptr; }
+  sim::SimSource* sim() override { return source_.get(); }
+  bool finished() const override { return source_->finished(); }
+  std::optional<core::TimeNs> SourceTimeNs(core::TimeNs stamp_ns) const override {
+    return source_->SessionTimeNs(stamp_ns);
+  }
+  bool paced_by_sink() const override { return source_->options().rate == 0.0; }
+  std::string Describe() const override { return description_; }
+
+ private:
+  std::unique_ptr<sim::SimSource> source_;
+  std::string description_;
+};
+
+std::string RateText(double rate) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", rate);
+  return text;
+}
+
+core::Expected<std::unique_ptr<OpenedSource>> OpenSim(const SourceConfig& config,
+                                                      ReplayClock* clock) {
+  core::Expected<std::unique_ptr<sim::CitySimFrames>> frames =
+      sim::CitySimFrames::Create(config.sim);
+  if (!frames.ok()) return frames.status().WithContext(config.config_path);
+  sim::SimSourceOptions options;
+  options.rate = config.replay.rate;
+  options.restamp_to_host = config.replay.restamp_to_host;
+  options.render_ahead_frames = config.replay.prefetch_frames;
+  LONGMAP_RETURN_IF_ERROR(options.Validate().WithContext(config.config_path));
+  const std::string description = (*frames)->Describe() + " at rate " + RateText(options.rate);
+  return std::unique_ptr<OpenedSource>(new SimOpenedSource(
+      std::make_unique<sim::SimSource>(std::move(*frames), options, clock), description));
+}
+
 }  // namespace
 
 core::Expected<std::unique_ptr<OpenedSource>> OpenSource(const SourceConfig& config,
                                                          ReplayClock* clock) {
   if (config.type == SourceType::kLive) return OpenLive(config);
+  if (config.type == SourceType::kSim) return OpenSim(config, clock);
   std::unique_ptr<ReplayData> data;
   if (config.type == SourceType::kAsl) {
     LONGMAP_ASSIGN_OR_RETURN(data, AslReplayData::Open(config.path));
@@ -289,9 +372,7 @@ core::Expected<std::unique_ptr<OpenedSource>> OpenSource(const SourceConfig& con
     LONGMAP_ASSIGN_OR_RETURN(data,
                              RosbagReplayData::Open(config.path, config.topics, std::move(rig)));
   }
-  char rate[32];
-  std::snprintf(rate, sizeof(rate), "%g", config.replay.rate);
-  std::string description = data->Describe() + " at rate " + rate;
+  const std::string description = data->Describe() + " at rate " + RateText(config.replay.rate);
   return std::unique_ptr<OpenedSource>(new ReplayOpenedSource(
       std::make_unique<ReplaySource>(std::move(data), config.replay, clock), description));
 }

@@ -1,14 +1,12 @@
 #include "mapper/bal/bal_solver.h"
 
-#include <algorithm>
-#include <chrono>
-#include <ctime>
+#include <memory>
+#include <string>
 
 #include <ceres/ceres.h>
 
 #include "mapper/bal/bal_camera_model.h"
-#include "shared/core/log.h"
-#include "shared/core/text.h"
+#include "mapper/ceres_solve.h"
 
 namespace longmap::bal {
 
@@ -24,18 +22,7 @@ core::Expected<BalLinearSolver> BalLinearSolverFromName(const std::string& name)
 }
 
 core::Status BalSolverOptions::Validate() const {
-  if (max_iterations < 0) {
-    return core::InvalidArgument("max_iterations " + std::to_string(max_iterations) +
-                                 ": expected >= 0");
-  }
-  if (!(function_tolerance >= 0.0)) {
-    return core::InvalidArgument("function_tolerance " + core::FormatDouble(function_tolerance) +
-                                 ": expected >= 0");
-  }
-  if (num_threads < 1) {
-    return core::InvalidArgument("num_threads " + std::to_string(num_threads) + ": expected >= 1");
-  }
-  return core::Status::Ok();
+  return mapper::ValidateSolveLimits(max_iterations, function_tolerance, num_threads);
 }
 
 namespace {
@@ -53,15 +40,6 @@ struct ReprojectionError {
   }
 
   Eigen::Vector2d observed_;
-};
-
-class LogIterations final : public ceres::IterationCallback {
- public:
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    LONGMAP_LOG_INFO("bal: iteration {} cost {:.6e} {} in {:.3f} s", s.iteration, s.cost,
-                     s.step_is_successful ? "accepted" : "rejected", s.iteration_time_in_seconds);
-    return ceres::SOLVER_CONTINUE;
-  }
 };
 
 core::Status CheckIndices(const BalProblem& problem) {
@@ -93,8 +71,7 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
                                                 BalProblem* problem) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
   LONGMAP_RETURN_IF_ERROR(CheckIndices(*problem));
-  const auto start = std::chrono::steady_clock::now();
-  const std::clock_t cpu_start = std::clock();
+  const mapper::SolveClock solve_clock;
   ceres::Problem ceres_problem;
   for (const BalObservation& o : problem->observations) {
     auto* cost =
@@ -115,8 +92,8 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
     }
   }
 
-  ceres::Solver::Options solver_options;
-  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  ceres::Solver::Options solver_options = mapper::LevenbergMarquardtOptions(
+      options.max_iterations, options.function_tolerance, options.num_threads);
   if (options.linear_solver == BalLinearSolver::kSparseSchur) {
     solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
   } else {
@@ -124,11 +101,7 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
     solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
   }
   if (ordering->NumElements() > 0) solver_options.linear_solver_ordering = ordering;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
-  solver_options.num_threads = options.num_threads;
-  solver_options.logging_type = ceres::SILENT;
-  LogIterations log_iterations;
+  mapper::IterationLogger log_iterations("bal");
   if (options.log_iterations) solver_options.callbacks.push_back(&log_iterations);
 
   BalSolveSummary summary;
@@ -141,11 +114,7 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
   summary.final_cost = BalCost(*problem);
-  summary.iterations = std::max(0, static_cast<int>(ceres_summary.iterations.size()) - 1);
-  summary.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
-  summary.termination = ceres_summary.message;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  summary.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  mapper::RecordOutcome(ceres_summary, solve_clock, &summary);
   return summary;
 }
 

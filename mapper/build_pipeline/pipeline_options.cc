@@ -17,6 +17,7 @@ void ReadKeyframing(core::YamlOptionsReader* r, mapper::KeyframingOptions* o) {
   r->Read("kf_every_nth", &o->kf_every_nth);
   r->Read("kf_min_shared_landmarks", &o->kf_min_shared_landmarks);
   r->Read("keep_loop_closure_vertices", &o->keep_loop_closure_vertices);
+  r->Read("kf_min_landmark_observations", &o->kf_min_landmark_observations);
 }
 
 void ReadQuality(core::YamlOptionsReader* r, mapper::LandmarkQualityOptions* o) {

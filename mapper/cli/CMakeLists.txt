@@ -1,21 +1,38 @@
-add_executable(longmap main.cc commands.cc
+# The `longmap` command: a dispatcher (main.cc, commands.cc) plus one file per subcommand.
+add_executable(longmap
+  main.cc
+  commands.cc
+  align.cc
+  bal.cc
+  bench_ba.cc
+  bench_loc.cc
+  build.cc
+  check.cc
+  command_line.cc
+  devices.cc
+  echo.cc
   eval_traj.cc
-  check.cc export_traj.cc filter_landmarks.cc join.cc keyframe.cc map_io.cc retriangulate.cc stats.cc)
-target_link_libraries(longmap PRIVATE longmap::core CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_sources(longmap PRIVATE sim.cc)
-target_link_libraries(longmap PRIVATE longmap::sim)
-target_link_libraries(longmap PRIVATE longmap::eval)
-target_link_libraries(longmap PRIVATE longmap::mapper longmap::map longmap::io)
-target_sources(longmap PRIVATE devices.cc record.cc)
-target_link_libraries(longmap PRIVATE longmap::drivers_record)
-target_sources(longmap PRIVATE train_projection.cc export_loc.cc localize.cc bench_loc.cc)
-target_link_libraries(longmap PRIVATE longmap::loc longmap::features)
+  export_loc.cc
+  export_traj.cc
+  filter_landmarks.cc
+  ingest.cc
+  join.cc
+  keyframe.cc
+  localize.cc
+  map_io.cc
+  merge_landmarks.cc
+  optimize.cc
+  posegraph.cc
+  record.cc
+  relax.cc
+  retriangulate.cc
+  sim.cc
+  stats.cc
+  summarize.cc
+  train_projection.cc)
+target_link_libraries(longmap PRIVATE
+  longmap::core longmap::daemon_core longmap::dds longmap::drivers_record longmap::eval
+  longmap::features longmap::io longmap::loc longmap::map longmap::mapper longmap::sim
+  longmap_synthetic_vi_map CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_source_files_properties(export_loc.cc PROPERTIES COMPILE_DEFINITIONS
   LONGMAP_DEFAULT_PROJECTION="${PROJECT_SOURCE_DIR}/config/loc/brisk_projection_sim.lmproj")
-target_sources(longmap PRIVATE ingest.cc)
-target_sources(longmap PRIVATE echo.cc)
-target_link_libraries(longmap PRIVATE longmap::dds longmap::daemon_core)
-target_sources(longmap PRIVATE optimize.cc bench_ba.cc summarize.cc)
-target_link_libraries(longmap PRIVATE longmap_synthetic_vi_map)
-target_sources(longmap PRIVATE align.cc relax.cc merge_landmarks.cc build.cc)
-target_sources(longmap PRIVATE posegraph.cc bal.cc)

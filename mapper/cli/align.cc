@@ -1,12 +1,14 @@
 // longmap align MAP -o OUT: rigid alignment of missions (mapper/alignment/mission_alignment.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/alignment/mission_alignment.h"
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "shared/core/progress.h"
 
@@ -46,12 +48,8 @@ int RunAlign(int argc, char** argv) {
   app.add_option("--min-inlier-ratio", options.ransac.min_inlier_ratio, "fraction of localized frames")
       ->capture_default_str();
   app.add_flag("--six-dof", six_dof, "estimate roll and pitch too (missions not gravity aligned)");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   options.ransac.yaw_only = !six_dof;
   if (const core::Status valid = options.Validate(); !valid.ok()) return Fail("align", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);

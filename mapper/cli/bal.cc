@@ -2,6 +2,7 @@
 // benchmark of the optimizer core.
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -10,6 +11,7 @@
 #include "mapper/bal/bal_problem.h"
 #include "mapper/bal/bal_solver.h"
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 
 namespace longmap::cli {
 namespace {
@@ -37,21 +39,11 @@ int RunBal(int argc, char** argv) {
   app.add_option("--linear-solver", linear_solver, "sparse_schur|iterative_schur")
       ->check(CLI::IsMember({"sparse_schur", "iterative_schur"}))
       ->capture_default_str();
-  app.add_option("--max-iterations", max_iterations, "Levenberg-Marquardt iterations at most")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  app.add_option("--threads", threads, "solver threads")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  AddSolverFlags(&app, &max_iterations, &threads, &verbose);
   app.add_option("-o,--output", output, "write the optimized problem here (BAL format)");
-  app.add_flag("--verbose", verbose, "a line per solver iteration on stderr");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
+  AddJsonFlag(&app, &json);
   app.footer(kDefinitions);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   core::Expected<bal::BalProblem> problem = bal::ReadBalProblem(path);
   if (!problem.ok()) return Fail(kCommand, problem.status().ToString());
   bal::BalSolverOptions options;

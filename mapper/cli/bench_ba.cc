@@ -9,25 +9,22 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/optimization/synthetic_vi_map.h"
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "mapper/summarization/landmark_summarization.h"
+#include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
 
 namespace longmap::cli {
 namespace {
-
-double PeakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
 
 double CpuSeconds() {
   rusage usage{};
@@ -90,12 +87,8 @@ int RunBenchBa(int argc, char** argv) {
                  "then summarize the map to this many landmarks and time it (0: no)")
       ->capture_default_str();
   app.add_option("--save", save, "write the synthetic map (before optimization) to this file");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   const bool optimize = options.max_iterations > 0;
   options.iterations_per_round = std::max(1, options.max_iterations);  // one round: no rejection
   if (optimize) {
@@ -177,8 +170,8 @@ int RunBenchBa(int argc, char** argv) {
                 report->candidates, report->kept, report->seconds);
   }
   result["seconds"] = SecondsSince(start_ns);
-  result["peak_rss_mb"] = PeakRssMb();
-  std::printf("bench-ba: peak RSS %.0f MB, %.1f s in total\n", PeakRssMb(), SecondsSince(start_ns));
+  result["peak_rss_mb"] = core::PeakRssMb();
+  std::printf("bench-ba: peak RSS %.0f MB, %.1f s in total\n", core::PeakRssMb(), SecondsSince(start_ns));
   if (json) PrintJsonLine(result);
   return 0;
 }

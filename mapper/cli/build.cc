@@ -1,8 +1,6 @@
 // longmap build MAP... -o OUT: the multi-session map-building pipeline
 // (mapper/build_pipeline/build_pipeline.h).
 
-#include <sys/resource.h>
-
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -12,17 +10,9 @@
 #include "mapper/build_pipeline/build_pipeline.h"
 #include "mapper/cli/command.h"
 #include "mapper/cli/map_io.h"
+#include "shared/core/resource_usage.h"
 
 namespace longmap::cli {
-namespace {
-
-double PeakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
-}  // namespace
 
 int RunBuild(int argc, char** argv) {
   CLI::App app{"Builds one multi-session map from single-session maps: joins them, then runs the "
@@ -68,7 +58,7 @@ int RunBuild(int argc, char** argv) {
   if (const core::Status saved = SaveMapWithProgress(built, out); !saved.ok()) return Fail("build", saved.ToString());
 
   const build_pipeline::BuildReport& r = *report;
-  const double peak_rss_mb = PeakRssMb();
+  const double peak_rss_mb = core::PeakRssMb();
   std::printf("%zu maps -> %s: %d missions (%d aligned), %ld vertices, %ld landmarks, %ld merged, %ld loop edges, "
               "%.1f s, peak RSS %.0f MB\n",
               paths.size(), out.c_str(), r.missions, r.aligned_missions, static_cast<long>(r.vertices),

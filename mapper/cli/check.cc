@@ -2,11 +2,13 @@
 // inconsistency on a broken map.
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "shared/map/consistency.h"
 
@@ -19,12 +21,8 @@ int RunCheck(int argc, char** argv) {
   std::string path;
   bool json = false;
   app.add_option("map", path, "map file")->required();
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   nlohmann::json summary = {{"command", "check"}, {"map", path}};
   core::Status status;
   const core::Expected<map::Map> map = LoadMapWithProgress(path);

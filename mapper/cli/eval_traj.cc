@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "shared/core/so3.h"
 #include "shared/eval/trajectory_evaluation.h"
 #include "shared/io/trajectory.h"
@@ -104,13 +106,9 @@ int RunEvalTraj(int argc, char** argv) {
   CLI::Option* rpe_option =
       app.add_option("--rpe-delta-m", rpe_delta_m, "RPE path delta D in metres (no RPE if unset)")
           ->check(CLI::PositiveNumber);
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
+  AddJsonFlag(&app, &json);
   app.footer(kDefinitions);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
 
   const core::Expected<io::Trajectory> gt = Read(gt_path, gt_format);
   if (!gt.ok()) return Fail(kCommand, "ground truth: " + gt.status().ToString());

@@ -1,11 +1,13 @@
 // longmap export-traj MAP -o FILE: a mission's vertex poses as a TUM or EuRoC trajectory.
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "shared/io/trajectory.h"
 
@@ -38,12 +40,8 @@ int RunExportTraj(int argc, char** argv) {
   app.add_option("--format", format_name, "tum|euroc")->check(CLI::IsMember({"tum", "euroc"}))->capture_default_str();
   app.add_option("--mission", mission_key, "mission id (32 hex digits) or name; needed if the map has several");
   app.add_flag("--ground-truth", ground_truth, "export the vertices' ground-truth poses");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   const core::Expected<map::Map> map = LoadMapWithProgress(path);
   if (!map.ok()) return Fail("export-traj", map.status().ToString());
   map::MissionId mission;

@@ -1,11 +1,13 @@
 // longmap filter-landmarks MAP -o OUT: maplab's landmark quality (mapper/landmark_quality.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/landmark_quality.h"
 
@@ -34,12 +36,8 @@ int RunFilterLandmarks(int argc, char** argv) {
   app.add_option("--max-distance-m", options.max_distance_m, "farthest allowed closest observer, m")
       ->capture_default_str();
   app.add_flag("--remove", remove, "delete bad landmarks (and their observations)");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   if (const core::Status valid = options.Validate(); !valid.ok()) return Fail("filter-landmarks", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);
   if (!map.ok()) return Fail("filter-landmarks", map.status().ToString());

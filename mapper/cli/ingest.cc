@@ -12,6 +12,7 @@
 #include "mapper/cli/map_io.h"
 #include "mapper/ingest.h"
 #include "shared/core/progress.h"
+#include "shared/core/resource_usage.h"
 #include "shared/io/calibration.h"
 #include "shared/io/trajectory.h"
 
@@ -55,15 +56,15 @@ nlohmann::json SummaryJson(const std::string& dataset, const std::string& out,
                       {"mean_reprojection_error_px", r.landmarks.mean_reprojection_error_px},
                       {"imu_edges", r.map.num_edges()},
                       {"distance_m", r.distance_m},
-                      {"ms_per_frame_p50", mapper::Percentile(t.frame_ms, 0.5)},
-                      {"ms_per_frame_p99", mapper::Percentile(t.frame_ms, 0.99)},
-                      {"cpu_ms_per_frame_p50", mapper::Percentile(t.frame_cpu_ms, 0.5)},
-                      {"cpu_ms_per_frame_p99", mapper::Percentile(t.frame_cpu_ms, 0.99)},
-                      {"frontend_ms_p50", mapper::Percentile(t.frontend_ms, 0.5)},
-                      {"vio_ms_p50", mapper::Percentile(t.vio_ms, 0.5)},
-                      {"vio_ms_p99", mapper::Percentile(t.vio_ms, 0.99)},
-                      {"decode_ms_p50", mapper::Percentile(t.decode_ms, 0.5)},
-                      {"descriptors_ms_p50", mapper::Percentile(t.descriptors_ms, 0.5)}};
+                      {"ms_per_frame_p50", core::Percentile(t.frame_ms, 0.5)},
+                      {"ms_per_frame_p99", core::Percentile(t.frame_ms, 0.99)},
+                      {"cpu_ms_per_frame_p50", core::Percentile(t.frame_cpu_ms, 0.5)},
+                      {"cpu_ms_per_frame_p99", core::Percentile(t.frame_cpu_ms, 0.99)},
+                      {"frontend_ms_p50", core::Percentile(t.frontend_ms, 0.5)},
+                      {"vio_ms_p50", core::Percentile(t.vio_ms, 0.5)},
+                      {"vio_ms_p99", core::Percentile(t.vio_ms, 0.99)},
+                      {"decode_ms_p50", core::Percentile(t.decode_ms, 0.5)},
+                      {"descriptors_ms_p50", core::Percentile(t.descriptors_ms, 0.5)}};
   if (r.accuracy) {
     j["ate_rmse_m"] = r.accuracy->ate_rmse_m;
     j["ate_max_m"] = r.accuracy->ate_max_m;

@@ -1,12 +1,14 @@
 // longmap join MAP... -o OUT: missions of several maps side by side, unaligned (mapper/join.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/join.h"
 
@@ -21,12 +23,8 @@ int RunJoin(int argc, char** argv) {
   bool json = false;
   app.add_option("maps", paths, "input map files")->required();
   app.add_option("-o,--output", out, "output map file")->required();
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   map::Map joined;
   for (const std::string& path : paths) {
     core::Expected<map::Map> map = LoadMapWithProgress(path);

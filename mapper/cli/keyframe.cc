@@ -14,9 +14,12 @@ namespace longmap::cli {
 
 int RunKeyframe(int argc, char** argv) {
   CLI::App app{"Keeps keyframes by maplab's heuristic (tested in this order: every n-th, shared "
-               "landmarks, distance, rotation; first and last always kept) and merges the other "
-               "vertices into the keyframe before them: IMU edges concatenated, relative-pose "
-               "edges composed, landmarks kept; a dropped vertex's keypoints leave with it.",
+               "landmarks, distance, rotation; first and last always kept), then keeps extra "
+               "vertices so that every landmark with at least --kf-min-landmark-observations "
+               "observations keeps that many, and merges the other vertices into the keyframe "
+               "before them: IMU edges concatenated, relative-pose edges composed. Kept vertices "
+               "keep all their observations; a dropped vertex's keypoints leave with it; a landmark "
+               "left with no observation is removed.",
                "longmap keyframe"};
   std::string path, out;
   bool json = false;
@@ -31,6 +34,9 @@ int RunKeyframe(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--kf-min-shared", options.kf_min_shared_landmarks,
                  "keyframe when fewer landmarks than this are co-observed with the last")
+      ->capture_default_str();
+  app.add_option("--kf-min-landmark-observations", options.kf_min_landmark_observations,
+                 "a landmark with at least this many observations keeps this many (0: maplab's rules only)")
       ->capture_default_str();
   app.add_flag("--json", json, "print one JSON object as the last line of stdout");
   try {
@@ -51,9 +57,11 @@ int RunKeyframe(int argc, char** argv) {
   if (const core::Status saved = SaveMapWithProgress(*map, out); !saved.ok()) return Fail("keyframe", saved.ToString());
 
   const mapper::KeyframingResult& r = *result;
-  std::printf("%s -> %s: %ld -> %ld vertices, %ld observations of dropped vertices removed, %ld IMU and "
-              "%ld relative-pose edges merged\n",
-              path.c_str(), out.c_str(), r.vertices_before, r.vertices_after, r.observations_removed,
+  std::printf("%s -> %s: %ld -> %ld vertices (%ld kept for landmark support), %ld -> %ld observations "
+              "(%ld of dropped vertices), %ld orphaned landmarks removed, %ld IMU and %ld relative-pose edges "
+              "merged\n",
+              path.c_str(), out.c_str(), r.vertices_before, r.vertices_after, r.support_keyframes,
+              r.observations_before, r.observations_after, r.observations_removed, r.landmarks_removed,
               r.imu_edges_merged, r.relative_pose_edges_merged);
   if (json) {
     PrintJsonLine({{"command", "keyframe"},
@@ -61,7 +69,11 @@ int RunKeyframe(int argc, char** argv) {
                    {"output", out},
                    {"vertices_before", r.vertices_before},
                    {"vertices_after", r.vertices_after},
+                   {"support_keyframes", r.support_keyframes},
+                   {"observations_before", r.observations_before},
+                   {"observations_after", r.observations_after},
                    {"observations_removed", r.observations_removed},
+                   {"landmarks_removed", r.landmarks_removed},
                    {"imu_edges_merged", r.imu_edges_merged},
                    {"relative_pose_edges_merged", r.relative_pose_edges_merged},
                    {"relative_pose_edges_dropped", r.relative_pose_edges_dropped},

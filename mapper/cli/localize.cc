@@ -21,6 +21,7 @@
 
 #include "mapper/cli/command.h"
 #include "shared/core/log.h"
+#include "shared/core/resource_usage.h"
 #include "shared/eval/alignment.h"
 #include "shared/features/brisk_describer.h"
 #include "shared/features/grid_detector.h"
@@ -34,12 +35,6 @@ namespace longmap::cli {
 namespace {
 
 constexpr double kFalsePositiveDistanceM = 10.0;
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
-}
 
 // The ground-truth pose at t_ns, linearly interpolated; nullopt outside the trajectory or across a
 // gap longer than max_gap_ns.
@@ -191,11 +186,11 @@ int RunLocalize(int argc, char** argv) {
   }
   const double recall = num_frames > 0 ? static_cast<double>(num_localized) / num_frames : 0.0;
   std::printf("%s on %s: %d of %d frames localized (recall %.3f), p50 %.2f ms, p99 %.2f ms (CPU)\n", dataset_path.c_str(),
-              loc_path.c_str(), num_localized, num_frames, recall, Percentile(localize_ms, 0.5),
-              Percentile(localize_ms, 0.99));
+              loc_path.c_str(), num_localized, num_frames, recall, core::Percentile(localize_ms, 0.5),
+              core::Percentile(localize_ms, 0.99));
   if (T_W_G) {
     std::printf("scored %d frames with ground truth: %d false positives (> %.0f m), median position error %.3f m\n",
-                num_scored, false_positives, kFalsePositiveDistanceM, Percentile(position_errors, 0.5));
+                num_scored, false_positives, kFalsePositiveDistanceM, core::Percentile(position_errors, 0.5));
   }
   if (json) {
     nlohmann::json summary = {{"command", "localize"},
@@ -204,17 +199,17 @@ int RunLocalize(int argc, char** argv) {
                               {"frames", num_frames},
                               {"localized", num_localized},
                               {"recall", recall},
-                              {"p50_ms", Percentile(localize_ms, 0.5)},
-                              {"p99_ms", Percentile(localize_ms, 0.99)},
-                              {"feature_p50_ms", Percentile(feature_ms, 0.5)},
+                              {"p50_ms", core::Percentile(localize_ms, 0.5)},
+                              {"p99_ms", core::Percentile(localize_ms, 0.99)},
+                              {"feature_p50_ms", core::Percentile(feature_ms, 0.5)},
                               {"scored", T_W_G.has_value()},
                               {"alignment", align_name}};
     if (T_W_G) {
       summary["scored_frames"] = num_scored;
       summary["false_positives"] = false_positives;
-      summary["median_position_error_m"] = Percentile(position_errors, 0.5);
-      summary["median_rotation_error_deg"] = Percentile(rotation_errors_deg, 0.5);
-      summary["max_position_error_m"] = Percentile(position_errors, 1.0);
+      summary["median_position_error_m"] = core::Percentile(position_errors, 0.5);
+      summary["median_rotation_error_deg"] = core::Percentile(rotation_errors_deg, 0.5);
+      summary["max_position_error_m"] = core::Percentile(position_errors, 1.0);
     } else {
       summary["false_positives"] = nullptr;
       summary["median_position_error_m"] = nullptr;

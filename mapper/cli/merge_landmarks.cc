@@ -2,11 +2,13 @@
 // (mapper/landmark_merging/landmark_merging.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/landmark_merging/landmark_merging.h"
 #include "mapper/loop_closure/loop_detection.h"
@@ -34,12 +36,8 @@ int RunMergeLandmarks(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-distance-m", options.max_distance_m, "largest distance between merged landmarks, m")
       ->capture_default_str();
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   if (const core::Status valid = detection.Validate(); !valid.ok()) return Fail("merge-landmarks", valid.ToString());
   if (const core::Status valid = options.Validate(); !valid.ok()) return Fail("merge-landmarks", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);

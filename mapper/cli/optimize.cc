@@ -2,11 +2,13 @@
 // (mapper/optimization/visual_inertial_optimizer.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "shared/core/progress.h"
@@ -64,12 +66,8 @@ int RunOptimize(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", options.num_threads, "Ceres threads; 0: all hardware threads")
       ->capture_default_str();
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   if (const core::Status valid = options.Validate(); !valid.ok())
     return Fail("optimize", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/posegraph/g2o_io.h"
 #include "mapper/posegraph/initialization.h"
 #include "mapper/posegraph/optimizer.h"
@@ -98,16 +100,11 @@ int RunPosegraph(int argc, char** argv) {
   app.add_option("--init", init, "auto|file|odometry|chordal")
       ->check(CLI::IsMember({"auto", "file", "odometry", "chordal"}))
       ->capture_default_str();
-  app.add_option("--max-iterations", max_iterations, "Levenberg-Marquardt iterations at most")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  AddSolverFlags(&app, &max_iterations, &threads, &verbose);
   app.add_option("--switch-variance", switch_variance, "variance V of the switch priors")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--cauchy-scale", cauchy_scale, "Cauchy scale c, in whitened residual units")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--threads", threads, "solver threads")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--synthetic", synthetic, "2d|3d: solve a synthetic graph instead of a file")
@@ -120,14 +117,9 @@ int RunPosegraph(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", seed, "--synthetic: random seed")->capture_default_str();
   app.add_option("--write-input", write_input, "--synthetic: also write the generated graph here");
-  app.add_flag("--verbose", verbose, "a line per solver iteration on stderr");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
+  AddJsonFlag(&app, &json);
   app.footer(kDefinitions);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   if (synthetic.empty() == input.empty()) {
     return Fail(kCommand, "give either an input g2o file or --synthetic 2d|3d");
   }

@@ -48,7 +48,8 @@ sigset_t BlockStopSignals() {
 int RunRecord(int argc, char** argv) {
   CLI::App app{"Records a sensor source to an ASL / EuRoC dataset folder (mav0/camN images and "
                "data.csv, imu0/data.csv, sensor.yaml calibrations). The source config names the "
-               "source: live (V4L2 cameras + ZR300 motion module), asl or rosbag replay; see "
+               "source: live (V4L2 cameras + ZR300 motion module), asl or rosbag replay, or sim (the "
+               "simulated city, drivers/sim); see "
                "drivers/replay/source_config.h for its keys. Runs until the data ends, "
                "--duration-s is reached, or Ctrl-C; reports drops.",
                "longmap record"};
@@ -78,12 +79,15 @@ int RunRecord(int argc, char** argv) {
   core::Expected<std::unique_ptr<OpenedSource>> opened = drivers::replay::OpenSource(*config);
   if (!opened.ok()) return Fail("record", opened.status().ToString());
   OpenedSource& source = **opened;
-  drivers::replay::ReplaySource* replay = source.replay();
+  // A replay (or the simulator at rate 0) waits for the disk, so nothing is lost; a live device
+  // and the simulator in real time must never be held up.
+  const bool may_block = source.replay() != nullptr || source.paced_by_sink();
+  // Sources that end by themselves (replay, simulator) run to their end, not to a wall-clock cut.
+  const bool finite = source.replay() != nullptr || source.sim() != nullptr;
 
   drivers::replay::RecorderOptions options;
-  // A replay waits for the disk (nothing is lost); a live device must never be held up.
-  options.when_full = replay != nullptr ? drivers::replay::QueueFullPolicy::kBlock
-                                        : drivers::replay::QueueFullPolicy::kDrop;
+  options.when_full = may_block ? drivers::replay::QueueFullPolicy::kBlock
+                                : drivers::replay::QueueFullPolicy::kDrop;
   options.max_queued_frames = queue_frames;
   options.duration_ns = core::SecondsToNs(duration_s);
   core::Expected<std::unique_ptr<DatasetRecorder>> recorder =
@@ -104,11 +108,11 @@ int RunRecord(int argc, char** argv) {
       interrupted = true;
       break;
     }
-    if (replay != nullptr && replay->finished()) break;
+    if (source.finished()) break;
     if ((*recorder)->duration_reached() || !(*recorder)->error().ok()) break;
     const core::TimeNs now_ns = core::MonotonicClock::Instance().NowNs();
     // A live device that sends nothing must not keep us waiting past the duration.
-    if (replay == nullptr && options.duration_ns > 0 && now_ns - start_ns > options.duration_ns) {
+    if (!finite && options.duration_ns > 0 && now_ns - start_ns > options.duration_ns) {
       break;
     }
     if (now_ns - last_report_ns >= 5 * core::kNsPerSecond) {
@@ -184,12 +188,19 @@ int RunRecord(int argc, char** argv) {
         {"dropped_bad_frame", stats.dropped_bad_frame},
         {"after_duration", stats.after_duration},
         {"streams", stream_json}};
-    if (replay != nullptr && replay->options().rate > 0.0) {
+    if (const drivers::replay::ReplaySource* replay = source.replay();
+        replay != nullptr && replay->options().rate > 0.0) {
       const drivers::replay::ReplayTiming timing = replay->timing();
       summary["replay_mean_lateness_ms"] = timing.mean_lateness_ns * 1e-6;
       summary["replay_max_lateness_ms"] = core::NsToMilliseconds(timing.max_lateness_ns);
       summary["replay_late"] = timing.late;
       summary["replay_prefetch_stalls"] = timing.prefetch_stalls;
+    }
+    if (const drivers::sim::SimSource* sim = source.sim(); sim != nullptr) {
+      const drivers::sim::SimTiming timing = sim->timing();
+      summary["sim_frames_rendered"] = timing.frames_rendered;
+      summary["sim_frames_not_ready"] = timing.frames_not_ready;  // dropped at rate > 0
+      summary["sim_mean_render_ms"] = timing.mean_render_ms;
     }
     PrintJsonLine(summary);
   }

@@ -2,11 +2,13 @@
 // (mapper/loop_closure/relaxation.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/loop_closure/relaxation.h"
 #include "shared/core/progress.h"
@@ -38,12 +40,8 @@ int RunRelax(int argc, char** argv) {
   app.add_option("--iterations", options.optimizer.max_iterations, "Levenberg-Marquardt iterations at most")
       ->capture_default_str();
   app.add_flag("--drop-loop-edges", drop_loop_edges, "remove the loop-closure edges after relaxing (maplab)");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   auto kernel = posegraph::RobustKernelFromName(robust);
   if (!kernel.ok()) return Fail("relax", kernel.status().ToString());
   options.optimizer.robust = *kernel;

@@ -2,11 +2,13 @@
 // (mapper/triangulation.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/triangulation.h"
 #include "shared/core/progress.h"
@@ -23,12 +25,8 @@ int RunRetriangulate(int argc, char** argv) {
   mapper::TriangulationOptions options;
   app.add_option("map", path, "input map file")->required();
   app.add_option("-o,--output", out, "output map file")->required();
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   core::Expected<map::Map> map = LoadMapWithProgress(path);
   if (!map.ok()) return Fail("retriangulate", map.status().ToString());
   core::ProgressOptions progress_options;

@@ -1,11 +1,13 @@
 // longmap stats MAP: counts of a map (maplab's "ms").
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "shared/map/statistics.h"
 
@@ -17,12 +19,8 @@ int RunStats(int argc, char** argv) {
   std::string path;
   bool json = false;
   app.add_option("map", path, "map file")->required();
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   const core::Expected<map::Map> map = LoadMapWithProgress(path);
   if (!map.ok()) return Fail("stats", map.status().ToString());
   const map::MapStatistics s = map::ComputeStatistics(*map);

@@ -2,11 +2,13 @@
 // (mapper/summarization/landmark_summarization.h).
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
+#include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
 #include "mapper/summarization/landmark_summarization.h"
 #include "shared/core/progress.h"
@@ -42,12 +44,8 @@ int RunSummarize(int argc, char** argv) {
       ->capture_default_str();
   bool greedy = false;
   app.add_flag("--greedy", greedy, "greedy selection only, no ILP");
-  app.add_flag("--json", json, "print one JSON object as the last line of stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  AddJsonFlag(&app, &json);
+  if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   options.selection.exact = !greedy;
   if (const core::Status valid = options.Validate(); !valid.ok())
     return Fail("summarize", valid.ToString());

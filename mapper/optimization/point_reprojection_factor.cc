@@ -20,6 +20,15 @@ struct PoseView {
   Eigen::Map<const Eigen::Vector3d> t;
 };
 
+// d e / d [dt, dphi] of a pose block lifted to its 7 ambient coordinates, into `out` (2 x 7).
+void SetPoseJacobian(const double* pose, const Eigen::Matrix<double, 2, 3>& J_dt,
+                     const Eigen::Matrix<double, 2, 3>& J_dphi, double* out) {
+  Matrix26 J;
+  J.leftCols<3>() = J_dt;
+  J.rightCols<3>() = J_dphi;
+  vio::LiftPoseJacobian<2>(pose, J, out);
+}
+
 }  // namespace
 
 ObservingCamera ObservingCamera::FromExtrinsics(const sensors::Camera* camera,
@@ -45,18 +54,12 @@ bool PointReprojectionFactor::Evaluate(double const* const* parameters, double* 
   const Eigen::Map<const Eigen::Vector3d> p_M(parameters[1]);
   const Eigen::Matrix3d Rt = T_M_I.R.transpose();
   const Eigen::Vector3d p_I = Rt * (p_M - T_M_I.t);
-  Eigen::Vector2d uv;
   const bool want_jacobians = jacobians != nullptr;
   Eigen::Matrix<double, 2, 3> J_p_I;
-  if (!ProjectFromImu(*camera_, p_I, &uv, want_jacobians ? &J_p_I : nullptr)) return false;
-  Eigen::Map<Eigen::Vector2d>{residuals} = inverse_sigma_ * (uv - uv_px_);
+  if (!Residual(p_I, residuals, want_jacobians ? &J_p_I : nullptr)) return false;
   if (!want_jacobians) return true;
-  J_p_I *= inverse_sigma_;
   if (jacobians[0] != nullptr) {
-    Matrix26 J;
-    J.leftCols<3>() = -J_p_I * Rt;
-    J.rightCols<3>() = J_p_I * core::Hat(p_I);
-    vio::LiftPoseJacobian<2>(parameters[0], J, jacobians[0]);
+    SetPoseJacobian(parameters[0], -J_p_I * Rt, J_p_I * core::Hat(p_I), jacobians[0]);
   }
   if (jacobians[1] != nullptr) Eigen::Map<RowMajor2x3>{jacobians[1]} = J_p_I * Rt;
   return true;
@@ -73,32 +76,20 @@ bool CrossMissionReprojectionFactor::Evaluate(double const* const* parameters, d
   const Eigen::Vector3d p_V = R_V_G * (p_G - T_G_V.t);
   const Eigen::Matrix3d R_I_V = T_V_I.R.transpose();
   const Eigen::Vector3d p_I = R_I_V * (p_V - T_V_I.t);
-  Eigen::Vector2d uv;
   const bool want_jacobians = jacobians != nullptr;
   Eigen::Matrix<double, 2, 3> J_p_I;
-  if (!ProjectFromImu(*camera_, p_I, &uv, want_jacobians ? &J_p_I : nullptr)) return false;
-  Eigen::Map<Eigen::Vector2d>{residuals} = inverse_sigma_ * (uv - uv_px_);
+  if (!Residual(p_I, residuals, want_jacobians ? &J_p_I : nullptr)) return false;
   if (!want_jacobians) return true;
-  J_p_I *= inverse_sigma_;
   const Eigen::Matrix<double, 2, 3> J_p_V = J_p_I * R_I_V;
   const Eigen::Matrix<double, 2, 3> J_p_G = J_p_V * R_V_G;
   if (jacobians[0] != nullptr) {
-    Matrix26 J;
-    J.leftCols<3>() = -J_p_V;
-    J.rightCols<3>() = J_p_I * core::Hat(p_I);
-    vio::LiftPoseJacobian<2>(parameters[0], J, jacobians[0]);
+    SetPoseJacobian(parameters[0], -J_p_V, J_p_I * core::Hat(p_I), jacobians[0]);
   }
   if (jacobians[1] != nullptr) {
-    Matrix26 J;
-    J.leftCols<3>() = -J_p_G;
-    J.rightCols<3>() = J_p_V * core::Hat(p_V);
-    vio::LiftPoseJacobian<2>(parameters[1], J, jacobians[1]);
+    SetPoseJacobian(parameters[1], -J_p_G, J_p_V * core::Hat(p_V), jacobians[1]);
   }
   if (jacobians[2] != nullptr) {
-    Matrix26 J;
-    J.leftCols<3>() = J_p_G;
-    J.rightCols<3>() = -J_p_G * T_G_L.R * core::Hat(p_L);
-    vio::LiftPoseJacobian<2>(parameters[2], J, jacobians[2]);
+    SetPoseJacobian(parameters[2], J_p_G, -J_p_G * T_G_L.R * core::Hat(p_L), jacobians[2]);
   }
   if (jacobians[3] != nullptr) Eigen::Map<RowMajor2x3>{jacobians[3]} = J_p_G * T_G_L.R;
   return true;

@@ -48,14 +48,24 @@ struct ObservingCamera {
 bool ProjectFromImu(const ObservingCamera& camera, const Eigen::Vector3d& p_I, Eigen::Vector2d* uv,
                     Eigen::Matrix<double, 2, 3>* J_uv_p_I = nullptr);
 
-class PointReprojectionFactor final : public ceres::SizedCostFunction<2, 7, 3> {
- public:
-  PointReprojectionFactor(const ObservingCamera* camera, const Eigen::Vector2d& uv_px,
-                          double sigma_px)
+// What both factors share: the camera, the observed pixel z and its sigma, and the whitened
+// residual e = (pi(p_C) - z) / sigma_px of the point in the IMU frame with d e / d p_I.
+template <int... kBlockSizes>
+class WhitenedReprojection : public ceres::SizedCostFunction<2, kBlockSizes...> {
+ protected:
+  WhitenedReprojection(const ObservingCamera* camera, const Eigen::Vector2d& uv_px, double sigma_px)
       : camera_(camera), uv_px_(uv_px), inverse_sigma_(1.0 / sigma_px) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
+  // Writes e to residuals and, if J_e_p_I is not null, d e / d p_I. False when p_I does not
+  // project (ProjectFromImu).
+  bool Residual(const Eigen::Vector3d& p_I, double* residuals,
+                Eigen::Matrix<double, 2, 3>* J_e_p_I) const {
+    Eigen::Vector2d uv;
+    if (!ProjectFromImu(*camera_, p_I, &uv, J_e_p_I)) return false;
+    Eigen::Map<Eigen::Vector2d>{residuals} = inverse_sigma_ * (uv - uv_px_);
+    if (J_e_p_I != nullptr) *J_e_p_I *= inverse_sigma_;
+    return true;
+  }
 
  private:
   const ObservingCamera* camera_;
@@ -63,19 +73,24 @@ class PointReprojectionFactor final : public ceres::SizedCostFunction<2, 7, 3> {
   double inverse_sigma_;
 };
 
-class CrossMissionReprojectionFactor final : public ceres::SizedCostFunction<2, 7, 7, 7, 3> {
+class PointReprojectionFactor final : public WhitenedReprojection<7, 3> {
  public:
-  CrossMissionReprojectionFactor(const ObservingCamera* camera, const Eigen::Vector2d& uv_px,
-                                 double sigma_px)
-      : camera_(camera), uv_px_(uv_px), inverse_sigma_(1.0 / sigma_px) {}
+  PointReprojectionFactor(const ObservingCamera* camera, const Eigen::Vector2d& uv_px,
+                          double sigma_px)
+      : WhitenedReprojection(camera, uv_px, sigma_px) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
+};
 
- private:
-  const ObservingCamera* camera_;
-  Eigen::Vector2d uv_px_;
-  double inverse_sigma_;
+class CrossMissionReprojectionFactor final : public WhitenedReprojection<7, 7, 7, 3> {
+ public:
+  CrossMissionReprojectionFactor(const ObservingCamera* camera, const Eigen::Vector2d& uv_px,
+                                 double sigma_px)
+      : WhitenedReprojection(camera, uv_px, sigma_px) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
 };
 
 }  // namespace longmap::mapper

@@ -11,6 +11,7 @@
 
 #include <ceres/ceres.h>
 
+#include "mapper/ceres_solve.h"
 #include "mapper/optimization/gauge_manifold.h"
 #include "mapper/optimization/point_reprojection_factor.h"
 #include "shared/core/log.h"
@@ -399,19 +400,17 @@ RoundProblem BuildRound(const VisualInertialOptions& options, BatchState* state,
 
 ceres::Solver::Options SolverOptions(const VisualInertialOptions& options, int max_iterations,
                                      size_t num_vertices) {
-  ceres::Solver::Options s;
-  s.minimizer_type = ceres::TRUST_REGION;
-  s.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  s.max_num_iterations = max_iterations;
-  s.function_tolerance = options.function_tolerance;
+  // num_threads 0 means every hardware thread.
+  const int num_threads = options.num_threads > 0
+                              ? options.num_threads
+                              : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  ceres::Solver::Options s =
+      LevenbergMarquardtOptions(max_iterations, options.function_tolerance, num_threads);
   s.gradient_tolerance = options.gradient_tolerance;
   s.parameter_tolerance = options.parameter_tolerance;
   s.initial_trust_region_radius = 1e5;  // maplab's
   s.max_trust_region_radius = 1e20;
   s.jacobi_scaling = true;
-  s.num_threads = options.num_threads > 0
-                      ? options.num_threads
-                      : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const bool iterative = options.linear_solver == "iterative_schur" ||
                          (options.linear_solver == "auto" &&
                           num_vertices >= static_cast<size_t>(kAutoSparseSchurMaxVertices));
@@ -422,8 +421,6 @@ ceres::Solver::Options SolverOptions(const VisualInertialOptions& options, int m
     s.linear_solver_type = ceres::SPARSE_SCHUR;
     s.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   }
-  s.logging_type = ceres::SILENT;
-  s.minimizer_progress_to_stdout = false;
   return s;
 }
 
@@ -563,8 +560,7 @@ core::Expected<OptimizationReport> OptimizeVisualInertial(map::Map* map,
       return core::FailedPrecondition("round " + std::to_string(report.rounds) +
                                       ": Ceres failed: " + summary.message);
     }
-    // summary.iterations starts with iteration 0, the initial state, which takes no step.
-    const int done = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+    const int done = StepsTaken(summary);
     report.iterations += done;
     if (report.rounds == 1) report.initial_cost = summary.initial_cost;
     report.final_cost = summary.final_cost;

@@ -1,18 +1,16 @@
 #include "mapper/posegraph/optimizer.h"
 
 #include <algorithm>
-#include <chrono>
-#include <ctime>
 #include <memory>
 #include <unordered_map>
 #include <vector>
 
 #include <ceres/ceres.h>
 
+#include "mapper/ceres_solve.h"
 #include "mapper/posegraph/factors.h"
 #include "mapper/posegraph/residuals.h"
 #include "mapper/posegraph/se2.h"
-#include "shared/core/log.h"
 #include "shared/core/text.h"
 #include "shared/vio/pose_manifold.h"
 
@@ -42,30 +40,10 @@ core::Status PoseGraphOptimizerOptions::Validate() const {
     return core::InvalidArgument("cauchy_scale " + core::FormatDouble(cauchy_scale) +
                                  ": expected > 0");
   }
-  if (max_iterations < 0) {
-    return core::InvalidArgument("max_iterations " + std::to_string(max_iterations) +
-                                 ": expected >= 0");
-  }
-  if (!(function_tolerance >= 0.0)) {
-    return core::InvalidArgument("function_tolerance " + core::FormatDouble(function_tolerance) +
-                                 ": expected >= 0");
-  }
-  if (num_threads < 1) {
-    return core::InvalidArgument("num_threads " + std::to_string(num_threads) + ": expected >= 1");
-  }
-  return core::Status::Ok();
+  return mapper::ValidateSolveLimits(max_iterations, function_tolerance, num_threads);
 }
 
 namespace {
-
-class LogIterations final : public ceres::IterationCallback {
- public:
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    LONGMAP_LOG_INFO("posegraph: iteration {} cost {:.6e} step {} in {:.3f} s", s.iteration, s.cost,
-                     s.step_is_successful ? "accepted" : "rejected", s.iteration_time_in_seconds);
-    return ceres::SOLVER_CONTINUE;
-  }
-};
 
 // The Ceres problem's parameter storage: one block per vertex, one switch per loop edge.
 struct Parameters {
@@ -101,8 +79,7 @@ core::Expected<PoseGraphSolveSummary> OptimizePoseGraph(const PoseGraphOptimizer
                                       " has no pose: initialize the graph first");
     }
   }
-  const auto start = std::chrono::steady_clock::now();
-  const std::clock_t cpu_start = std::clock();
+  const mapper::SolveClock solve_clock;
   const bool is_3d = graph->dimension == GraphDimension::k3d;
   const bool switchable = options.robust == RobustKernel::kSwitchable;
 
@@ -153,17 +130,12 @@ core::Expected<PoseGraphSolveSummary> OptimizePoseGraph(const PoseGraphOptimizer
     problem.SetParameterBlockConstant(parameters.poses[id].data());
   }
 
-  ceres::Solver::Options solver_options;
-  solver_options.minimizer_type = ceres::TRUST_REGION;
-  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  ceres::Solver::Options solver_options = mapper::LevenbergMarquardtOptions(
+      options.max_iterations, options.function_tolerance, options.num_threads);
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.function_tolerance = options.function_tolerance;
   solver_options.gradient_tolerance = 1e-12;
   solver_options.parameter_tolerance = 1e-10;
-  solver_options.num_threads = options.num_threads;
-  solver_options.logging_type = ceres::SILENT;
-  LogIterations log_iterations;
+  mapper::IterationLogger log_iterations("posegraph");
   if (options.log_iterations) solver_options.callbacks.push_back(&log_iterations);
 
   PoseGraphSolveSummary summary;
@@ -183,12 +155,7 @@ core::Expected<PoseGraphSolveSummary> OptimizePoseGraph(const PoseGraphOptimizer
   summary.final_cost = PoseGraphCost(*graph);
   summary.initial_objective = ceres_summary.initial_cost;
   summary.final_objective = ceres_summary.final_cost;
-  summary.iterations =  // iterations[0] is the start
-      std::max(0, static_cast<int>(ceres_summary.iterations.size()) - 1);
-  summary.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
-  summary.termination = ceres_summary.message;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  summary.cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  mapper::RecordOutcome(ceres_summary, solve_clock, &summary);
   return summary;
 }
 

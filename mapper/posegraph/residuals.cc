@@ -4,57 +4,14 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "shared/core/so3.h"
-
 namespace longmap::posegraph {
-
-namespace {
-
-Eigen::Matrix3d QMatrix(const Eigen::Vector3d& rho, const Eigen::Vector3d& phi) {
-  const Eigen::Matrix3d P = core::Hat(rho);
-  const Eigen::Matrix3d F = core::Hat(phi);
-  const double t = phi.norm();
-  double a = 1.0 / 6.0, b = 1.0 / 24.0, c = 1.0 / 120.0;
-  // The closed forms cancel catastrophically below ~1e-2 rad (b and c divide by t^4, t^5), so
-  // the Taylor series (next terms O(t^2) relative) takes over earlier than kSmallAngleRad.
-  if (t > 1e-2) {
-    const double t2 = t * t, s = std::sin(t), co = std::cos(t);
-    a = (t - s) / (t2 * t);
-    b = (t2 + 2.0 * co - 2.0) / (2.0 * t2 * t2);
-    c = (2.0 * t - 3.0 * s + t * co) / (2.0 * t2 * t2 * t);
-  } else {
-    const double t2 = t * t;
-    a = 1.0 / 6.0 - t2 / 120.0;
-    b = 1.0 / 24.0 - t2 / 720.0;
-    c = 1.0 / 120.0 - t2 / 2520.0;
-  }
-  const Eigen::Matrix3d FP = F * P, PF = P * F, FPF = FP * F;
-  return 0.5 * P + a * (FP + PF + FPF) + b * (F * FP + PF * F - 3.0 * FPF) +
-         c * (FPF * F + F * FPF);
-}
-
-}  // namespace
-
-core::Matrix6d LeftJacobianInverseSE3(const core::Vector6d& xi) {
-  const Eigen::Vector3d rho = xi.head<3>(), phi = xi.tail<3>();
-  const Eigen::Matrix3d Jl_inv = core::LeftJacobianInverseSO3(phi);
-  core::Matrix6d J = core::Matrix6d::Zero();
-  J.topLeftCorner<3, 3>() = Jl_inv;
-  J.bottomRightCorner<3, 3>() = Jl_inv;
-  J.topRightCorner<3, 3>() = -Jl_inv * QMatrix(rho, phi) * Jl_inv;
-  return J;
-}
-
-core::Matrix6d RightJacobianInverseSE3(const core::Vector6d& xi) {
-  return LeftJacobianInverseSE3(-xi);
-}
 
 core::Vector6d Residual3d(const core::SE3& T_i, const core::SE3& T_j, const core::SE3& Z_i_j,
                           core::Matrix6d* J_i, core::Matrix6d* J_j) {
   const core::SE3 T_i_j = T_i.Inverse() * T_j;
   const core::Vector6d r = (Z_i_j.Inverse() * T_i_j).Log();
   if (J_i == nullptr && J_j == nullptr) return r;
-  const core::Matrix6d Jr_inv = RightJacobianInverseSE3(r);
+  const core::Matrix6d Jr_inv = core::RightJacobianInverseSE3(r);
   if (J_j != nullptr) {
     *J_j = Jr_inv;
     J_j->leftCols<3>() = Jr_inv.leftCols<3>() * T_j.R().transpose();

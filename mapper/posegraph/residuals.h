@@ -25,19 +25,9 @@
 
 namespace longmap::posegraph {
 
-// The SE(3) right Jacobian inverse, Log(Exp(xi) * Exp(d)) ~= xi + Jr^-1(xi) * d, xi = [rho; phi].
-// With Jl the SO(3) left Jacobian (core/so3.h), Barfoot (2017, eq. 7.86):
-//   Jl_SE3(xi) = [Jl(phi), Q(rho, phi); 0, Jl(phi)],  Jl_SE3^-1 = [Jl^-1, -Jl^-1 Q Jl^-1; 0, Jl^-1]
-//   Q = 1/2 P + a (F P + P F + F P F) + b (F F P + P F F - 3 F P F) + c (F P F F + F F P F)
-//   P = Hat(rho), F = Hat(phi), a = (t - sin t) / t^3, b = (t^2 + 2 cos t - 2) / (2 t^4),
-//   c = (2 t - 3 sin t + t cos t) / (2 t^5), t = |phi|; small t: a = 1/6, b = 1/24, c = 1/120.
-// and Jr_SE3(xi) = Jl_SE3(-xi).
-core::Matrix6d RightJacobianInverseSE3(const core::Vector6d& xi);
-core::Matrix6d LeftJacobianInverseSE3(const core::Vector6d& xi);
-
 // 3D residual. The Jacobians are with respect to the perturbation of shared/vio/pose_manifold.h,
 // T = [p + dp, R Exp(dphi)], d = [dp; dphi] (6 x 6 each):
-//   J_j = Jr^-1(r) * diag(R_j^T, I)
+//   J_j = Jr^-1(r) * diag(R_j^T, I)           (Jr^-1: core::RightJacobianInverseSE3, se3.h)
 //   J_i = -Jr^-1(r) * Ad(T_j^-1 T_i) * diag(R_i^T, I)
 // because [p + dp, R Exp(dphi)] = T * Exp([R^T dp; dphi]) to first order, and
 // (T_i Exp(x))^-1 T_j = T_i^-1 T_j * Exp(-Ad((T_i^-1 T_j)^-1) x).

@@ -51,6 +51,17 @@ class SE3 {
   Eigen::Vector3d t_;
 };
 
+// SE(3) Jacobians of Log, xi = [rho; phi]:
+//   Log(Exp(xi) * Exp(d)) ~= xi + Jr^-1(xi) * d,   Log(Exp(d) * Exp(xi)) ~= xi + Jl^-1(xi) * d.
+// With Jl the SO(3) left Jacobian (so3.h), Barfoot (2017, eq. 7.86):
+//   Jl_SE3(xi) = [Jl(phi), Q(rho, phi); 0, Jl(phi)],  Jl_SE3^-1 = [Jl^-1, -Jl^-1 Q Jl^-1; 0, Jl^-1]
+//   Q = 1/2 P + a (F P + P F + F P F) + b (F F P + P F F - 3 F P F) + c (F P F F + F F P F)
+//   P = Hat(rho), F = Hat(phi), a = (t - sin t) / t^3, b = (t^2 + 2 cos t - 2) / (2 t^4),
+//   c = (2 t - 3 sin t + t cos t) / (2 t^5), t = |phi|; small t: a = 1/6, b = 1/24, c = 1/120.
+// and Jr_SE3(xi) = Jl_SE3(-xi).
+Matrix6d LeftJacobianInverseSE3(const Vector6d& xi);
+Matrix6d RightJacobianInverseSE3(const Vector6d& xi);
+
 // Pose between a (alpha = 0) and b (alpha = 1): slerp on the rotation, linear on the translation.
 // This is the interpolation of a trajectory sampled in a fixed frame (constant linear and angular
 // velocity between samples), not the screw-motion geodesic a * Exp(alpha * Log(a^-1 b)).

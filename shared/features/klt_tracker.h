@@ -25,11 +25,13 @@ namespace longmap::features {
 // points, forward-backward on, one core, CPU ms on the shared dev machine: the cost grows with the
 // window area (9 / 11 / 15 / 21 px at levels 0-2: 2.0 / 3.3 / 6.4 / 9.8 ms) and the number of
 // levels (11 px over 0-1 / 0-2 / 0-3: 2.4 / 3.3 / 4.3 ms); the iteration cap hardly matters
-// (KLT converges in a few), and every window was within 0.025 px median error there. 11 px over
-// levels 0-2 reaches +-22 px from the seed: plenty when the IMU seeds it, fine at 20 Hz without.
-// features_bench's BM_TrackKlt measures the default.
+// (KLT converges in a few), and every window was within 0.025 px median error there. 9 px over
+// levels 0-2 reaches +-18 px from the seed: plenty when the IMU seeds it, fine at 20 Hz without.
+// 9 px rather than 11 px: in the VIO (vio_bench --dataset, a 60 s sim city stereo session) it
+// cut the front end from 7.9 to 6.7 ms per frame at an ATE of 0.047 % of the distance instead
+// of 0.041 %. features_bench's BM_TrackKlt measures the default.
 struct KltOptions {
-  int window_size_px = 11;   // integration window per level (px, odd); <= the pyramids'
+  int window_size_px = 9;    // integration window per level (px, odd); <= the pyramids'
   int max_level = 2;         // coarsest pyramid level used (0-based); capped by the pyramids
   int max_iterations = 30;   // Gauss-Newton iterations per level (count)
   double epsilon_px = 0.01;  // stop when an update is shorter than this (px)

@@ -8,9 +8,16 @@
 // bearing lies between the epipole and the point at infinity, not beyond infinity).
 //
 // The depth prior only seeds the search: KLT's pyramid covers disparities of about
-// +-window * 2^max_level / 2 px around it (+-44 px with the defaults), e.g. depths 0.9 m to
+// +-window * 2^max_level / 2 px around it (+-36 px with the defaults), e.g. depths 1 m to
 // infinity for EuRoC's 11 cm baseline at f = 458 px and a 3 m prior (17 px). Both pyramids
 // need max_level >= klt.max_level (FeatureTrackerOptions::pyramid's default is).
+//
+// A feature whose track was matched in the previous frame can be given a seed instead: its
+// previous disparity applied to its new left pixel (VisualFrontend does this). Between two frames
+// at 20 Hz a disparity changes by a pixel or two, so the seeded search runs on seeded_klt's
+// shallower pyramid (levels 0-1: half the KLT work of levels 0-3, since every level costs the
+// same window of work; on a sim city session the front end went from 10.1 to 7.9 ms per frame); a seeded feature that fails any check is searched again from the depth
+// prior with the full pyramid, so a wrong seed costs time, never a match.
 
 #include <cstdint>
 #include <vector>
@@ -36,6 +43,11 @@ struct StereoMatcherOptions {
     o.max_level = 3;                   // vary more than IMU-predicted flow does
     return o;
   }();
+  KltOptions seeded_klt = [] {  // the same from a seed (the track's previous disparity):
+    KltOptions o;               // +-9 px around it
+    o.max_level = 1;
+    return o;
+  }();
 
   core::Status Validate() const;
 };
@@ -54,6 +66,8 @@ struct StereoMatches {
   std::vector<Eigen::Vector3d> bearings_right;  // unit, right camera frame (where kMatched)
   std::vector<StereoOutcome> outcomes;          // one per left feature
   int num_matched = 0;
+  int num_seeded = 0;           // features searched from a seed
+  int num_seed_fallbacks = 0;   // of those, searched again from the depth prior
   int num_epipolar_rejected = 0;
   int num_behind_rejected = 0;
 
@@ -74,9 +88,12 @@ class StereoMatcher {
 
   // Matches left features (px, and their unit bearings in the left camera, as FeatureTracker
   // keeps them) into the right image. Pyramids must match their camera's image size.
+  // seeds_right, when given (one per feature), is where to start the search in the right image
+  // (px); a non-finite seed means none (the depth prior's prediction).
   core::Expected<StereoMatches> Match(const ImagePyramid& left, const ImagePyramid& right,
                                       const std::vector<cv::Point2f>& points_left,
-                                      const std::vector<Eigen::Vector3d>& bearings_left) const;
+                                      const std::vector<Eigen::Vector3d>& bearings_left,
+                                      const std::vector<cv::Point2f>* seeds_right = nullptr) const;
 
   const core::SE3& T_C1_C0() const { return T_C1_C0_; }
   const StereoMatcherOptions& options() const { return options_; }
@@ -89,6 +106,12 @@ class StereoMatcher {
   sensors::Camera left_;
   sensors::Camera right_;
   core::SE3 T_C1_C0_;
+  // The checks after KLT for features [index] of the left image; fills `out` for those that
+  // pass and returns the positions j (into index) of those that fail.
+  std::vector<size_t> Verify(const std::vector<int>& index,
+                             const std::vector<Eigen::Vector3d>& bearings, const KltResult& klt,
+                             StereoMatches* out) const;
+
   StereoMatcherOptions options_;
 };
 

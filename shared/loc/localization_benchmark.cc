@@ -1,6 +1,5 @@
 #include "shared/loc/localization_benchmark.h"
 
-#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -11,6 +10,7 @@
 #include <vector>
 
 #include "shared/core/log.h"
+#include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
 #include "shared/loc/localization_map.h"
 
@@ -21,23 +21,10 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
-  return v[i];
-}
-
-double PeakRssMb() {
-  rusage usage;
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;
-}
-
 nlohmann::json Distribution(const std::vector<double>& v) {
   double mean = 0.0;
   for (double x : v) mean += x;
-  return {{"p50", Percentile(v, 0.5)}, {"p99", Percentile(v, 0.99)}, {"max", Percentile(v, 1.0)},
+  return {{"p50", core::Percentile(v, 0.5)}, {"p99", core::Percentile(v, 0.99)}, {"max", core::Percentile(v, 1.0)},
           {"mean", v.empty() ? 0.0 : mean / v.size()}};
 }
 
@@ -121,9 +108,9 @@ nlohmann::json Summarize(const std::vector<QueryScore>& scores) {
           {"recall", scores.empty() ? 0.0 : static_cast<double>(localized) / scores.size()},
           {"false_positives", fp},
           {"landmark_recall", keypoints ? static_cast<double>(retrieved) / keypoints : 0.0},
-          {"median_position_error_m", Percentile(position_errors, 0.5)},
-          {"max_position_error_m", Percentile(position_errors, 1.0)},
-          {"median_rotation_error_deg", Percentile(rotation_errors, 0.5)},
+          {"median_position_error_m", core::Percentile(position_errors, 0.5)},
+          {"max_position_error_m", core::Percentile(position_errors, 1.0)},
+          {"median_rotation_error_deg", core::Percentile(rotation_errors, 0.5)},
           {"inliers", inliers},
           {"wrong_inliers", wrong}};
 }
@@ -158,11 +145,7 @@ LocalizationResult LocalizeBruteForce(const SyntheticMap& map, const SyntheticQu
 
 }  // namespace
 
-core::TimeNs ThreadCpuClock::NowNs() const {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<core::TimeNs>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+core::TimeNs ThreadCpuClock::NowNs() const { return core::ThreadCpuNs(); }
 
 core::Status LocalizationBenchmarkOptions::Validate() const {
   if (num_keyframes < 10 || num_landmarks < 100) {
@@ -288,8 +271,8 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
                                    {"ransac", Distribution(pose_ms)},
                                    {"end_to_end", Distribution(total_ms)}};
   out["index_engine"]["wall_ms"] = Distribution(wall_ms);
-  out["p50_ms"] = Percentile(total_ms, 0.5);
-  out["p99_ms"] = Percentile(total_ms, 0.99);
+  out["p50_ms"] = core::Percentile(total_ms, 0.5);
+  out["p99_ms"] = core::Percentile(total_ms, 0.99);
   out["recall"] = out["index_engine"]["recall"];
   out["false_positives"] = out["index_engine"]["false_positives"];
 
@@ -307,14 +290,14 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
     }
     out["brute_force_baseline"] = Summarize(baseline_scores);
     out["brute_force_baseline"]["wall_ms"] = Distribution(baseline_ms);
-    out["brute_force_baseline"]["p50_ms"] = Percentile(baseline_ms, 0.5);
-    out["brute_force_baseline"]["p99_ms"] = Percentile(baseline_ms, 0.99);
+    out["brute_force_baseline"]["p50_ms"] = core::Percentile(baseline_ms, 0.5);
+    out["brute_force_baseline"]["p99_ms"] = core::Percentile(baseline_ms, 0.99);
     out["index_engine_on_baseline_queries"] = Summarize(subset_scores);
     const double base_recall = out["brute_force_baseline"]["recall"].get<double>();
     const double engine_recall = out["index_engine_on_baseline_queries"]["recall"].get<double>();
     out["recall_vs_brute_force"] = base_recall > 0.0 ? engine_recall / base_recall : 0.0;
   }
-  out["peak_rss_mb"] = PeakRssMb();
+  out["peak_rss_mb"] = core::PeakRssMb();
   out["hardware_popcount"] = HasHardwarePopcount();
   return out;
 }

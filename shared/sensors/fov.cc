@@ -31,12 +31,8 @@ double AtanOverSDerivativeOverS(double s, double g) {
 
 }  // namespace
 
-FovModel::FovModel(std::span<const double> params) {
+FovModel::FovModel(std::span<const double> params) : pinhole_(params) {
   LONGMAP_CHECK(params.size() == kNumParams, "fov needs 5 parameters");
-  fx_ = params[0];
-  fy_ = params[1];
-  cx_ = params[2];
-  cy_ = params[3];
   w_ = params[4];
   a_ = 2.0 * std::tan(0.5 * w_);
   a_over_w_ = a_ / w_;  // exact down to subnormal w: tan(w/2) rounds to w/2 there
@@ -45,16 +41,15 @@ FovModel::FovModel(std::span<const double> params) {
 bool FovModel::Project(const Eigen::Vector3d& p_C, Eigen::Vector2d* uv,
                        Eigen::Matrix<double, 2, 3>* J_point,
                        Eigen::Matrix<double, 2, Eigen::Dynamic>* J_params) const {
-  const double z = p_C.z();
-  if (!(z > kMinProjectionDepth)) return false;
-  const double inv_z = 1.0 / z;
-  const Eigen::Vector2d m(p_C.x() * inv_z, p_C.y() * inv_z);
+  Eigen::Vector2d m;
+  double inv_z = 0.0;
+  if (!PerspectiveDivide(p_C, &m, &inv_z)) return false;
   const double r2 = m.squaredNorm();
   const double s = a_ * std::sqrt(r2);
   const double g = AtanOverS(s);
   const double f = a_over_w_ * g;
   const Eigen::Vector2d md = f * m;
-  *uv << fx_ * md.x() + cx_, fy_ * md.y() + cy_;
+  *uv = pinhole_.ToPixel(md);
   if (!uv->allFinite()) return false;
 
   if (J_point == nullptr && J_params == nullptr) return true;
@@ -62,12 +57,7 @@ bool FovModel::Project(const Eigen::Vector3d& p_C, Eigen::Vector2d* uv,
   if (J_point != nullptr) {
     const Eigen::Matrix2d J_md_m =
         f * Eigen::Matrix2d::Identity() + a_over_w_ * a_ * a_ * h * m * m.transpose();
-    Eigen::Matrix<double, 2, 3> J_m_p;
-    J_m_p << inv_z, 0.0, -m.x() * inv_z,  //
-        0.0, inv_z, -m.y() * inv_z;
-    const Eigen::Matrix<double, 2, 3> J_md_p = J_md_m * J_m_p;
-    J_point->row(0) = fx_ * J_md_p.row(0);
-    J_point->row(1) = fy_ * J_md_p.row(1);
+    *J_point = pinhole_.ToPixelJacobian(J_md_m * PerspectiveJacobian(m, inv_z));
   }
   if (J_params != nullptr) {
     const double a_prime = 1.0 + 0.25 * a_ * a_;
@@ -80,14 +70,14 @@ bool FovModel::Project(const Eigen::Vector3d& p_C, Eigen::Vector2d* uv,
     }
     const double df_dw = d_a_over_w * g + a_over_w_ * h * a_ * r2 * a_prime;
     J_params->resize(2, kNumParams);
-    *J_params << md.x(), 0.0, 1.0, 0.0, fx_ * m.x() * df_dw,  //
-        0.0, md.y(), 0.0, 1.0, fy_ * m.y() * df_dw;
+    J_params->leftCols<PinholeIntrinsics::kNumParams>() = PinholeIntrinsics::ParamsJacobian(md);
+    J_params->col(4) << pinhole_.fx * m.x() * df_dw, pinhole_.fy * m.y() * df_dw;
   }
   return true;
 }
 
 bool FovModel::Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_C) const {
-  const Eigen::Vector2d md((uv.x() - cx_) / fx_, (uv.y() - cy_) / fy_);
+  const Eigen::Vector2d md = pinhole_.ToNormalized(uv);
   const double r_d = md.norm();
   const double t = w_ * r_d;
   if (!std::isfinite(t) || !(t < 0.5 * std::numbers::pi)) return false;

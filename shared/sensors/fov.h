@@ -31,6 +31,7 @@
 
 #include <Eigen/Core>
 
+#include "shared/sensors/pinhole.h"
 #include "shared/sensors/projection_limits.h"
 
 namespace longmap::sensors {
@@ -48,7 +49,8 @@ class FovModel {
   bool Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_C) const;
 
  private:
-  double fx_, fy_, cx_, cy_, w_;
+  PinholeIntrinsics pinhole_;
+  double w_;
   double a_;         // 2 tan(w / 2)
   double a_over_w_;  // a / w
 };

@@ -21,12 +21,9 @@ constexpr double kUnprojectAcceptance = 1e-13;
 
 }  // namespace
 
-PinholeEquidistantModel::PinholeEquidistantModel(std::span<const double> params) {
+PinholeEquidistantModel::PinholeEquidistantModel(std::span<const double> params)
+    : pinhole_(params) {
   LONGMAP_CHECK(params.size() == kNumParams, "pinhole-equidistant needs 8 parameters");
-  fx_ = params[0];
-  fy_ = params[1];
-  cx_ = params[2];
-  cy_ = params[3];
   k1_ = params[4];
   k2_ = params[5];
   k3_ = params[6];
@@ -80,18 +77,19 @@ bool PinholeEquidistantModel::Project(const Eigen::Vector3d& p_C, Eigen::Vector2
   const bool on_axis = theta < kSmallTheta;  // implies z > 0
   const double theta_over_rho = on_axis ? 1.0 / z : theta / rho;
   const double s = theta_over_rho * poly;
-  const double mdx = s * x;
-  const double mdy = s * y;
-  *uv << fx_ * mdx + cx_, fy_ * mdy + cy_;
+  const Eigen::Vector2d md(s * x, s * y);
+  *uv = pinhole_.ToPixel(md);
   if (!uv->allFinite()) return false;
 
+  const double fx = pinhole_.fx;
+  const double fy = pinhole_.fy;
   if (J_point != nullptr) {
     const double theta_d_prime = ThetaDDerivative(theta);
     const double c =
         on_axis ? 2.0 * (k1_ - 1.0 / 3.0) / (z * z * z) : (theta_d_prime * z / R2 - s) / rho2;
     const double ds_dz = -theta_d_prime / R2;
-    *J_point << fx_ * (s + c * x * x), fx_ * c * x * y, fx_ * x * ds_dz,  //
-        fy_ * c * x * y, fy_ * (s + c * y * y), fy_ * y * ds_dz;
+    *J_point << fx * (s + c * x * x), fx * c * x * y, fx * x * ds_dz,  //
+        fy * c * x * y, fy * (s + c * y * y), fy * y * ds_dz;
   }
   if (J_params != nullptr) {
     const double ax = theta_over_rho * x;  // (theta / rho) x, the k-free part of mdx
@@ -100,15 +98,16 @@ bool PinholeEquidistantModel::Project(const Eigen::Vector3d& p_C, Eigen::Vector2
     const double t6 = t4 * t2;
     const double t8 = t4 * t4;
     J_params->resize(2, kNumParams);
-    *J_params << mdx, 0.0, 1.0, 0.0, fx_ * ax * t2, fx_ * ax * t4, fx_ * ax * t6, fx_ * ax * t8,
-        0.0, mdy, 0.0, 1.0, fy_ * ay * t2, fy_ * ay * t4, fy_ * ay * t6, fy_ * ay * t8;
+    J_params->leftCols<PinholeIntrinsics::kNumParams>() = PinholeIntrinsics::ParamsJacobian(md);
+    J_params->rightCols<4>() << fx * ax * t2, fx * ax * t4, fx * ax * t6, fx * ax * t8,  //
+        fy * ay * t2, fy * ay * t4, fy * ay * t6, fy * ay * t8;
   }
   return true;
 }
 
 bool PinholeEquidistantModel::Unproject(const Eigen::Vector2d& uv,
                                         Eigen::Vector3d* bearing_C) const {
-  const Eigen::Vector2d md((uv.x() - cx_) / fx_, (uv.y() - cy_) / fy_);
+  const Eigen::Vector2d md = pinhole_.ToNormalized(uv);
   const double r_d = md.norm();
   if (!std::isfinite(r_d) || !(r_d < max_theta_d_)) return false;
   if (r_d == 0.0) {

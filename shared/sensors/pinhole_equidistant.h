@@ -33,6 +33,7 @@
 
 #include <Eigen/Core>
 
+#include "shared/sensors/pinhole.h"
 #include "shared/sensors/projection_limits.h"
 
 namespace longmap::sensors {
@@ -57,7 +58,8 @@ class PinholeEquidistantModel {
   double ThetaD(double theta) const;
   double ThetaDDerivative(double theta) const;
 
-  double fx_, fy_, cx_, cy_, k1_, k2_, k3_, k4_;
+  PinholeIntrinsics pinhole_;
+  double k1_, k2_, k3_, k4_;
   double max_theta_;
   double max_theta_d_;
 };

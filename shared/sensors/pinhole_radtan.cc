@@ -34,12 +34,8 @@ constexpr double kUnprojectTolerance = 1e-12;
 
 }  // namespace
 
-PinholeRadtanModel::PinholeRadtanModel(std::span<const double> params) {
+PinholeRadtanModel::PinholeRadtanModel(std::span<const double> params) : pinhole_(params) {
   LONGMAP_CHECK(params.size() == kNumParams, "pinhole-radtan needs 8 parameters");
-  fx_ = params[0];
-  fy_ = params[1];
-  cx_ = params[2];
-  cy_ = params[3];
   k1_ = params[4];
   k2_ = params[5];
   p1_ = params[6];
@@ -69,41 +65,35 @@ Eigen::Vector2d PinholeRadtanModel::Distort(const Eigen::Vector2d& m, Eigen::Mat
 bool PinholeRadtanModel::Project(const Eigen::Vector3d& p_C, Eigen::Vector2d* uv,
                                  Eigen::Matrix<double, 2, 3>* J_point,
                                  Eigen::Matrix<double, 2, Eigen::Dynamic>* J_params) const {
-  const double z = p_C.z();
-  if (!(z > kMinProjectionDepth)) return false;
-  const double inv_z = 1.0 / z;
-  const Eigen::Vector2d m(p_C.x() * inv_z, p_C.y() * inv_z);
+  Eigen::Vector2d m;
+  double inv_z = 0.0;
+  if (!PerspectiveDivide(p_C, &m, &inv_z)) return false;
   const double r2 = m.squaredNorm();
   if (!(r2 < max_r2_)) return false;
 
   Eigen::Matrix2d J_m;
   const Eigen::Vector2d md = Distort(m, J_point != nullptr ? &J_m : nullptr);
-  *uv << fx_ * md.x() + cx_, fy_ * md.y() + cy_;
+  *uv = pinhole_.ToPixel(md);
   if (!uv->allFinite()) return false;
 
-  if (J_point != nullptr) {
-    Eigen::Matrix<double, 2, 3> J_m_p;
-    J_m_p << inv_z, 0.0, -m.x() * inv_z,  //
-        0.0, inv_z, -m.y() * inv_z;
-    const Eigen::Matrix<double, 2, 3> J_md_p = J_m * J_m_p;
-    J_point->row(0) = fx_ * J_md_p.row(0);
-    J_point->row(1) = fy_ * J_md_p.row(1);
-  }
+  if (J_point != nullptr) *J_point = pinhole_.ToPixelJacobian(J_m * PerspectiveJacobian(m, inv_z));
   if (J_params != nullptr) {
+    const double fx = pinhole_.fx;
+    const double fy = pinhole_.fy;
     const double mx = m.x();
     const double my = m.y();
     const double r4 = r2 * r2;
     J_params->resize(2, kNumParams);
-    *J_params << md.x(), 0.0, 1.0, 0.0, fx_ * mx * r2, fx_ * mx * r4, fx_ * 2.0 * mx * my,
-        fx_ * (r2 + 2.0 * mx * mx),  //
-        0.0, md.y(), 0.0, 1.0, fy_ * my * r2, fy_ * my * r4, fy_ * (r2 + 2.0 * my * my),
-        fy_ * 2.0 * mx * my;
+    J_params->leftCols<PinholeIntrinsics::kNumParams>() = PinholeIntrinsics::ParamsJacobian(md);
+    J_params->rightCols<4>() << fx * mx * r2, fx * mx * r4, fx * 2.0 * mx * my,
+        fx * (r2 + 2.0 * mx * mx),  //
+        fy * my * r2, fy * my * r4, fy * (r2 + 2.0 * my * my), fy * 2.0 * mx * my;
   }
   return true;
 }
 
 bool PinholeRadtanModel::Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing_C) const {
-  const Eigen::Vector2d md_obs((uv.x() - cx_) / fx_, (uv.y() - cy_) / fy_);
+  const Eigen::Vector2d md_obs = pinhole_.ToNormalized(uv);
   if (!md_obs.allFinite()) return false;
   const double tolerance = kUnprojectTolerance * std::max(1.0, md_obs.norm());
 

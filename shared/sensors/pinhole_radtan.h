@@ -34,6 +34,7 @@
 
 #include <Eigen/Core>
 
+#include "shared/sensors/pinhole.h"
 #include "shared/sensors/projection_limits.h"
 
 namespace longmap::sensors {
@@ -58,7 +59,8 @@ class PinholeRadtanModel {
   // md(m) and, if asked, d md / d m.
   Eigen::Vector2d Distort(const Eigen::Vector2d& m, Eigen::Matrix2d* J_m) const;
 
-  double fx_, fy_, cx_, cy_, k1_, k2_, p1_, p2_;
+  PinholeIntrinsics pinhole_;
+  double k1_, k2_, p1_, p2_;
   double max_r2_;
 };
 

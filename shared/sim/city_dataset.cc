@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <utility>
 
 #include "shared/core/log.h"
 #include "shared/core/progress.h"
@@ -47,6 +48,40 @@ std::string SessionFolderName(int session) {
   return name;
 }
 
+core::Expected<CitySession> MakeCitySession(const City& city, const CityDatasetOptions& options,
+                                            int index, const sensors::ImuCalibration& imu) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  if (index < 0 || index >= options.sessions) {
+    return core::InvalidArgument(
+        "session must be in [0, sessions = " + std::to_string(options.sessions) + "), got " +
+        std::to_string(index));
+  }
+  const int k = index;
+  const uint64_t session_seed = Hash(options.seed, 0x5E55u, static_cast<uint64_t>(k));
+  const WalkOptions walk = SessionWalkOptions(options.walk, k, options.route, options.seed);
+  CitySession session;
+  session.index = k;
+  session.route = PlanRoute(city, k, options.route,
+                            WalkTrajectory::RequiredRouteLength(options.duration_s, walk),
+                            SessionLateralOffset(k, options.route, options.seed), options.seed);
+  LONGMAP_ASSIGN_OR_RETURN(
+      WalkTrajectory trajectory,
+      WalkTrajectory::Create(session.route.polyline, options.duration_s, walk, session_seed));
+  session.trajectory = std::make_unique<WalkTrajectory>(std::move(trajectory));
+  SessionInput& input = session.input;
+  input.trajectory = session.trajectory.get();
+  input.t0_ns = options.start_time_ns + k * kSessionSpacingNs;
+  ImuData imu_data =
+      SynthesizeImu(*session.trajectory, imu, input.t0_ns, options.imu, session_seed);
+  input.imu = std::move(imu_data.samples);
+  input.ground_truth = ToGroundTruthTrajectory(imu_data.ground_truth);
+  session.appearance_change =
+      options.sessions > 1 ? options.appearance_change * k / (options.sessions - 1) : 0.0;
+  input.appearance = Appearance::FromChange(session.appearance_change, options.seed);
+  input.noise_seed = Hash(session_seed, 0x1A6Eu);
+  return session;
+}
+
 core::Expected<CityDatasetSummary> GenerateCityDataset(const std::string& out_dir,
                                                        const CityDatasetOptions& options,
                                                        bool show_progress) {
@@ -80,25 +115,11 @@ core::Expected<CityDatasetSummary> GenerateCityDataset(const std::string& out_di
   }
 
   for (int k = 0; k < options.sessions; ++k) {
-    const uint64_t session_seed = Hash(options.seed, 0x5E55u, static_cast<uint64_t>(k));
-    const WalkOptions walk = SessionWalkOptions(options.walk, k, options.route, options.seed);
-    const Route route = PlanRoute(
-        city, k, options.route, WalkTrajectory::RequiredRouteLength(options.duration_s, walk),
-        SessionLateralOffset(k, options.route, options.seed), options.seed);
-    LONGMAP_ASSIGN_OR_RETURN(
-        const WalkTrajectory trajectory,
-        WalkTrajectory::Create(route.polyline, options.duration_s, walk, session_seed));
-    SessionInput input;
-    input.trajectory = &trajectory;
-    input.t0_ns = options.start_time_ns + k * kSessionSpacingNs;
-    ImuData imu =
-        SynthesizeImu(trajectory, renderer.rig().imu, input.t0_ns, options.imu, session_seed);
-    input.imu = std::move(imu.samples);
-    input.ground_truth = ToGroundTruthTrajectory(imu.ground_truth);
-    const double change =
-        options.sessions > 1 ? options.appearance_change * k / (options.sessions - 1) : 0.0;
-    input.appearance = Appearance::FromChange(change, options.seed);
-    input.noise_seed = Hash(session_seed, 0x1A6Eu);
+    LONGMAP_ASSIGN_OR_RETURN(CitySession session,
+                             MakeCitySession(city, options, k, renderer.rig().imu));
+    const SessionInput& input = session.input;
+    const Route& route = session.route;
+    const double change = session.appearance_change;
 
     CitySessionSummary s;
     s.path = out_dir + "/" + SessionFolderName(k);

@@ -7,6 +7,7 @@
 // image noise from its own seeds. Same options, same bytes.
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,22 @@ struct CityDatasetSummary {
 
 // "session_00" for 0.
 std::string SessionFolderName(int session);
+
+// Session `index` of the dataset as data, before rendering: its route, its walk and the input that
+// SessionRenderer::Write renders and writes (drivers/sim renders it live from the same data).
+// `input.trajectory` points at `*trajectory`, so a CitySession is moved, never copied.
+struct CitySession {
+  int index = 0;
+  double appearance_change = 0.0;
+  Route route;
+  std::unique_ptr<WalkTrajectory> trajectory;
+  SessionInput input;
+};
+
+// `imu` is the rig's IMU (its rate sets the samples). Fails on invalid options or an index
+// outside [0, options.sessions).
+core::Expected<CitySession> MakeCitySession(const City& city, const CityDatasetOptions& options,
+                                            int index, const sensors::ImuCalibration& imu);
 
 core::Expected<CityDatasetSummary> GenerateCityDataset(const std::string& out_dir,
                                                        const CityDatasetOptions& options,

@@ -122,6 +122,12 @@ std::vector<core::TimeNs> SessionRenderer::FrameTimes(core::TimeNs t0_ns, double
   return times;
 }
 
+SunVisibility SessionRenderer::Shadows(const SessionInput& input,
+                                       const SessionOptions& options) const {
+  return SunVisibility::Compute(*world_, input.appearance.sun_direction_W, options.shadow_texel_m,
+                                renderer_.options().num_threads);
+}
+
 std::vector<cv::Mat> SessionRenderer::RenderFrame(const SessionInput& input, core::TimeNs t_ns,
                                                   const SessionOptions& options,
                                                   const SunVisibility* shadows,
@@ -186,9 +192,7 @@ core::Expected<SessionSummary> SessionRenderer::Write(const std::string& root,
     }
   }
 
-  const SunVisibility shadows =
-      SunVisibility::Compute(*world_, input.appearance.sun_direction_W, options.shadow_texel_m,
-                             renderer_.options().num_threads);
+  const SunVisibility shadows = Shadows(input, options);
   AutoExposure exposure(options.sensor);
   const std::vector<core::TimeNs> times = FrameTimes(input.t0_ns, input.trajectory->duration_s());
   double render_s = 0.0;

@@ -74,7 +74,13 @@ class SessionRenderer {
                                        const SessionOptions& options,
                                        core::ProgressReporter* progress = nullptr) const;
 
-  // One developed frame of every camera at camera time t_ns (for tests and pictures).
+  // The sun visibility map of the session's appearance, shared by all its frames.
+  SunVisibility Shadows(const SessionInput& input, const SessionOptions& options) const;
+
+  // One developed frame of every camera at camera time t_ns. Write renders a session as
+  // RenderFrame(input, FrameTimes(input.t0_ns, duration)[k], options, &shadows, &exposure, k)
+  // for k = 0, 1, ... with one AutoExposure(options.sensor) carried from frame to frame, so
+  // doing the same reproduces its images pixel for pixel (drivers/sim does, live).
   std::vector<cv::Mat> RenderFrame(const SessionInput& input, core::TimeNs t_ns,
                                    const SessionOptions& options, const SunVisibility* shadows,
                                    AutoExposure* exposure, int64_t frame_index) const;

@@ -368,10 +368,19 @@ void VioEstimator::Reset() {
   frames_since_init_attempt_ = 0;
   weak_frames_ = 0;
   bad_imu_frames_ = 0;
+  marginalization_pending_ = false;
   ++num_resets_;
 }
 
 VioResult VioEstimator::Track(PendingFrame pending) {
+  // The marginalization the last keyframe left for this frame (the class comment says why).
+  double marginalization_ms = 0.0;
+  if (marginalization_pending_) {
+    const core::TimeNs marg_start = clock_->NowNs();
+    optimizer_.MarginalizeOldest(window_.get());
+    marginalization_pending_ = false;
+    marginalization_ms = core::NsToMilliseconds(clock_->NowNs() - marg_start);
+  }
   WindowFrame* last = window_->frames.back().get();
   auto frame = std::make_unique<WindowFrame>();
   frame->id = pending.id;
@@ -401,13 +410,13 @@ VioResult VioEstimator::Track(PendingFrame pending) {
     lost.failure = failure;
     if (last_good_) lost.state = *last_good_;
     lost.timing.solve_ms = solve_ms;
+    lost.timing.marginalization_ms = marginalization_ms;
     Reset();
     return lost;
   }
 
   const KeyframeDecision decision = SelectKeyframe(options_.keyframes, rig_.cameras[0].camera,
                                                    rig_.cameras[0].T_I_C, *last, *current);
-  double marginalization_ms = 0.0;
   VioResult result;
   if (decision.is_keyframe) {
     current->is_keyframe = true;
@@ -418,12 +427,8 @@ VioResult VioEstimator::Track(PendingFrame pending) {
     tracked = optimizer_.NumTrackedLandmarks(window_.get(), *current);
     CreateLandmarks(rig_, options_.landmarks, current, window_.get());
     TriangulatePendingLandmarks(rig_, options_.landmarks, window_.get());
-    if (window_->NumKeyframes() > options_.max_keyframes) {
-      const core::TimeNs marg_start = clock_->NowNs();
-      optimizer_.MarginalizeOldest(window_.get());
-      marginalization_ms = core::NsToMilliseconds(clock_->NowNs() - marg_start);
-    }
     result = MakeResult(*current, tracked);
+    marginalization_pending_ = window_->NumKeyframes() > options_.max_keyframes;
   } else {
     result = MakeResult(*current, tracked);
     window_->frames.pop_back();  // with its visual terms; its IMU span restarts at `last`

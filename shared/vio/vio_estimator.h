@@ -13,6 +13,12 @@
 //      and marginalize the oldest keyframe when the window is full. No: the frame leaves the
 //      window with its visual terms (VINS / OKVIS), so the next frame's IMU term starts at the
 //      newest keyframe again.
+// The marginalization a keyframe calls for runs at the start of the next frame, before anything
+// else: the keyframe's state does not depend on it (the window was solved before), and a keyframe
+// already carries the window solve, so its frame was the slowest by the marginalization's cost
+// (up to 30-40 ms when all the landmarks of the oldest keyframe go at once), while the frame
+// after it is usually a cheap newest-frame solve. Until then the window holds max_keyframes + 1
+// keyframes.
 // Initialization (initialization.h): static when the IMU says the rig is still, else dynamic
 // (visual bootstrap + visual-inertial alignment) once init_window_s of frames are in. The mission
 // frame M is gravity aligned; the first initialization puts the body at the origin with yaw 0.
@@ -146,6 +152,7 @@ class VioEstimator {
   int weak_frames_ = 0;
   int bad_imu_frames_ = 0;
   int num_resets_ = 0;
+  bool marginalization_pending_ = false;  // the oldest keyframe waits for the next frame
   std::optional<NavState> last_good_;
 };
 

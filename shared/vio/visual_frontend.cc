@@ -96,22 +96,35 @@ core::Expected<FrameObservations> VisualFrontend::Process(core::TimeNs t_ns,
   }
   right_ = StereoFeatures();
   stats_.num_stereo_matches = 0;
+  stats_.num_stereo_seeded = 0;
+  stats_.num_stereo_seed_fallbacks = 0;
   if (stereo_ && left.size() > 0) {
     LONGMAP_ASSIGN_OR_RETURN(const features::ImagePyramid right_pyramid,
                              features::ImagePyramid::Build(images[1], options_.tracker.pyramid));
-    LONGMAP_ASSIGN_OR_RETURN(
-        const features::StereoMatches matches,
-        stereo_->Match(tracker_->pyramid(), right_pyramid, left.points_px, left.bearings));
+    // A track matched in the previous frame starts at its previous disparity (stereo_matcher.h).
+    seeds_.assign(left.size(), cv::Point2f(std::numeric_limits<float>::quiet_NaN(),
+                                           std::numeric_limits<float>::quiet_NaN()));
+    for (size_t i = 0; i < left.size(); ++i) {
+      const auto it = disparity_px_.find(left.track_ids[i].value());
+      if (it != disparity_px_.end()) seeds_[i] = left.points_px[i] + it->second;
+    }
+    LONGMAP_ASSIGN_OR_RETURN(const features::StereoMatches matches,
+                             stereo_->Match(tracker_->pyramid(), right_pyramid, left.points_px,
+                                            left.bearings, &seeds_));
+    disparity_px_.clear();
     frame.cameras[1].reserve(static_cast<size_t>(matches.num_matched));
     for (size_t i = 0; i < left.size(); ++i) {
       if (!matches.matched(i)) continue;
       right_.track_ids.push_back(left.track_ids[i]);
       right_.points_px.push_back(matches.points_right[i]);
+      disparity_px_.emplace(left.track_ids[i].value(), matches.points_right[i] - left.points_px[i]);
       frame.cameras[1].push_back(
           {left.track_ids[i].value(),
            Eigen::Vector2d(matches.points_right[i].x, matches.points_right[i].y), 0.0});
     }
     stats_.num_stereo_matches = matches.num_matched;
+    stats_.num_stereo_seeded = matches.num_seeded;
+    stats_.num_stereo_seed_fallbacks = matches.num_seed_fallbacks;
   }
   return frame;
 }

@@ -4,6 +4,8 @@
 // camera 0, seeded by the gyro's rotation since the previous frame, and their stereo matches in
 // camera 1 (a stereo match carries its left track's id), turned into the estimator's input
 // vio::FrameObservations. Synchronous and single-threaded, like the estimator it feeds.
+// A track stereo-matched in the previous frame seeds its stereo search with that frame's
+// disparity (stereo_matcher.h: a shallower, cheaper search, the full one as the fallback).
 //
 // The gyro prediction subtracts the gyro bias the caller last set (SetGyroBias, from the
 // estimator's state): the 2-point RANSAC takes that rotation as known, and an uncorrected bias of
@@ -17,6 +19,7 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -53,6 +56,8 @@ struct StereoFeatures {
 struct FrontendStats {
   features::TrackingStats tracking;
   int num_stereo_matches = 0;
+  int num_stereo_seeded = 0;          // searched from the track's previous disparity
+  int num_stereo_seed_fallbacks = 0;  // of those, searched again from the depth prior
 };
 
 // R_Iprev_Icur from t0 to t1 by the zero-order hold above; identity when t1 <= t0 or no sample.
@@ -93,6 +98,9 @@ class VisualFrontend {
   Eigen::Vector3d gyro_bias_radps_ = Eigen::Vector3d::Zero();
   std::optional<core::TimeNs> last_t_ns_;
   StereoFeatures right_;
+  std::unordered_map<uint64_t, cv::Point2f> disparity_px_;  // track id -> right - left (px) of
+                                                            // the previous frame's matches
+  std::vector<cv::Point2f> seeds_;                          // scratch, one per left feature
   FrontendStats stats_;
 };
 

@@ -23,7 +23,15 @@ namespace longmap::vio {
 
 struct WindowOptimizerOptions {
   double huber_px = 1.5;               // Huber threshold of the reprojection error (px)
-  int max_iterations = 5;              // Levenberg-Marquardt iterations, whole window (count)
+  // Levenberg-Marquardt iterations of a whole-window solve with stereo (count). 2, not 5: the
+  // window starts from the previous solution and the newest frame's own solve, and on a 60 s sim
+  // city stereo session (vio_bench --dataset) a keyframe's CPU time fell from 29 to 18 ms p50
+  // (front end included) at an ATE of 0.051 % of the distance instead of 0.044 %.
+  int max_iterations = 2;
+  // The same for a mono rig (count): its scale is observed only through the accelerations and
+  // converges over many keyframe solves; with fewer iterations it did not (synthetic 30 s mono:
+  // ATE 2.5 % at 5 iterations, 9 % and two losses at 3).
+  int max_mono_iterations = 5;
   int max_newest_only_iterations = 4;  // the same for the newest frame alone (count)
   double max_reprojection_error_px =
       3.0;                      // after a solve, observations beyond this are removed (px)
@@ -53,7 +61,8 @@ class WindowOptimizer {
   // the rest held fixed: its IMU term and its reprojection terms (tracking between keyframes).
   SolveSummary Optimize(WindowState* state, bool newest_only = false);
   // Removes observations whose reprojection error exceeds the limit, and landmarks nearer than
-  // min_distance_m or with most of their observations removed. Returns observations removed.
+  // min_distance_m, with rho <= 1e-6 (the solve leaves rho unbounded), or with most of their
+  // observations removed. Returns observations removed.
   int RemoveOutliers(WindowState* state);
   // Marginalizes the oldest frame, its speed and biases, and the landmarks anchored in it into
   // the window's prior, then removes them.

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -17,6 +16,7 @@
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
+#include "shared/core/resource_usage.h"
 #include "shared/core/so3.h"
 #include "shared/features/brisk_describer.h"
 #include "shared/features/feature_prediction.h"
@@ -61,18 +61,7 @@ struct Scene {
 };
 
 // CPU time of this thread (ms): per-frame percentiles that other processes' load does not skew.
-double ThreadCpuMs() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-}
-
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[std::min(values.size() - 1,
-                         static_cast<size_t>(p * static_cast<double>(values.size())))];
-}
+double ThreadCpuMs() { return longmap::core::NsToMilliseconds(longmap::core::ThreadCpuNs()); }
 
 const Scene& TheScene() {
   static const Scene scene;
@@ -275,8 +264,8 @@ void BM_StereoFrame(benchmark::State& state) {
   state.counters["features"] = features / frames;
   state.counters["tracked"] = tracked / frames;
   state.counters["stereo_matched"] = matched / frames;
-  state.counters["cpu_ms_p50"] = Percentile(frame_ms, 0.50);
-  state.counters["cpu_ms_p99"] = Percentile(frame_ms, 0.99);
+  state.counters["cpu_ms_p50"] = longmap::core::Percentile(frame_ms, 0.50);
+  state.counters["cpu_ms_p99"] = longmap::core::Percentile(frame_ms, 0.99);
 }
 BENCHMARK(BM_StereoFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 

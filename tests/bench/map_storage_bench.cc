@@ -4,7 +4,8 @@
 //   map_storage_bench [--scale S] [--dir DIR] [--keep]    build, save, load in a fresh process
 //   map_storage_bench --load FILE                          load only (the child of the above)
 // S scales the number of vertices (1.0 = paper scale); DIR holds the map file, deleted unless
-// --keep (put --keep last).
+// --keep (put --keep last). The machine may be shared: the JSON carries the CPU seconds next to
+// the wall seconds, and the 1-minute load average when the load started.
 
 #include <sys/resource.h>
 #include <unistd.h>
@@ -18,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "shared/core/resource_usage.h"
 #include "shared/map/storage.h"
 #include "tests/unit/map/synthetic_map.h"
 
@@ -35,15 +37,32 @@ double CpuSeconds() {
   return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-double PeakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024.0;  // Linux reports KiB
-}
-
 }  // namespace
 
+// The 1-minute load average (/proc/loadavg), or -1.
+double LoadAverage1Min() {
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  double load = -1.0;
+  if (f != nullptr) {
+    if (std::fscanf(f, "%lf", &load) != 1) load = -1.0;
+    std::fclose(f);
+  }
+  return load;
+}
+
+constexpr char kUsage[] =
+    "usage: map_storage_bench [--scale S] [--dir DIR] [--keep]   build a synthetic map at S x the paper's\n"
+    "                                                            scale (21k vertices), save it, load it\n"
+    "                                                            in a fresh process; print JSON\n"
+    "       map_storage_bench --load FILE                        load FILE only; print JSON\n";
+
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+  }
   double scale = 1.0;
   std::string dir = std::filesystem::temp_directory_path().string();
   bool keep = false;
@@ -52,6 +71,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--scale") == 0) scale = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--dir") == 0) dir = argv[i + 1];
     if (std::strcmp(argv[i], "--load") == 0) {
+      const double load_average = LoadAverage1Min();
       const auto start = std::chrono::steady_clock::now();
       const double cpu_start = CpuSeconds();
       const auto loaded = longmap::map::LoadMap(argv[i + 1]);
@@ -60,8 +80,9 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", loaded.status().ToString().c_str());
         return 1;
       }
-      const nlohmann::json result = {{"load_s", Seconds(start)}, {"cpu_s", cpu_s}, {"peak_rss_mb", PeakRssMb()},
-                                     {"observations", loaded->num_observations()}};
+      const nlohmann::json result = {{"load_s", Seconds(start)}, {"cpu_s", cpu_s}, {"peak_rss_mb", longmap::core::PeakRssMb()},
+                                     {"observations", loaded->num_observations()},
+                                     {"loadavg_1min", load_average}};
       std::printf("%s\n", result.dump().c_str());
       return 0;
     }
@@ -86,6 +107,7 @@ int main(int argc, char** argv) {
   }
 
   const std::string path = dir + "/longmap_bench_" + std::to_string(getpid()) + ".lmap";
+  const double save_load_average = LoadAverage1Min();
   start = std::chrono::steady_clock::now();
   const double save_cpu_start = CpuSeconds();
   const longmap::core::Status saved = longmap::map::SaveMap(map, path);
@@ -95,7 +117,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "save failed: %s\n", saved.ToString().c_str());
     return 1;
   }
-  const double build_and_save_peak_rss_mb = PeakRssMb();
+  const double build_and_save_peak_rss_mb = longmap::core::PeakRssMb();
 
   // The load runs in a fresh process (this binary with --load) so that its peak RSS is the
   // loader's alone: a forked child would inherit the builder's resident pages.
@@ -123,8 +145,10 @@ int main(int argc, char** argv) {
       {"build_s", build_s},
       {"save_s", save_s},
       {"save_cpu_s", save_cpu_s},
+      {"save_loadavg_1min", save_load_average},
       {"load_s", load["load_s"]},
       {"load_cpu_s", load["cpu_s"]},
+      {"load_loadavg_1min", load["loadavg_1min"]},
       {"file_bytes", file_bytes},
       {"file_mb", file_bytes / 1048576.0},
       {"build_and_save_peak_rss_mb", build_and_save_peak_rss_mb},

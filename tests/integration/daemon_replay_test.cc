@@ -291,6 +291,10 @@ TEST_F(DaemonReplayTest, RealTimeReplayPublishesEveryFramesPoseWithoutDrops) {
   // 8 s at 20 Hz.
   EXPECT_GE(report["frames_in"].get<int>(), 150);
   EXPECT_EQ(report["exit_reason"], "end_of_replay");
+  // Start-up and memory figures are reported (their values are benchmarks, not asserted).
+  EXPECT_GT(report["ready_s"].get<double>(), 0.0);
+  EXPECT_EQ(report["map_load_s"].get<double>(), 0.0);  // no map
+  EXPECT_GT(report["peak_rss_mb"].get<double>(), 0.0);
   // Every pose written reached the external subscriber (reliable QoS, loopback).
   EXPECT_EQ(received["received"], report["poses_published"]);
   EXPECT_EQ(received["frame_id"], "odom");  // no map: VIO poses in the odom frame

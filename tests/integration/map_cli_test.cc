@@ -100,7 +100,9 @@ TEST_F(MapCliTest, CheckPassesOnAGoodMapAndNamesTheProblemOfABrokenOne) {
 
 TEST_F(MapCliTest, KeyframeKeepsFewerVerticesAndAConsistentMap) {
   const std::string path = WriteMap("a.lmap", 3);
-  RunResult r = Run("keyframe '" + path + "' -o '" + Path("kf.lmap") + "' --json");
+  // maplab's rules alone first (no landmark-support keyframes).
+  RunResult r = Run("keyframe '" + path + "' -o '" + Path("kf.lmap") +
+                    "' --kf-min-landmark-observations 0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = LastJsonLine(r.out);
   EXPECT_EQ(j["vertices_before"], 40);
@@ -111,9 +113,16 @@ TEST_F(MapCliTest, KeyframeKeepsFewerVerticesAndAConsistentMap) {
   EXPECT_EQ(out.num_vertices(), 6u);
   EXPECT_EQ(j["after"]["edges"]["imu"], 5);
 
-  r = Run("keyframe '" + path + "' -o '" + Path("kf2.lmap") + "' --kf-distance-m 100 --kf-every-nth 3 --json");
+  r = Run("keyframe '" + path + "' -o '" + Path("kf2.lmap") + "' --kf-distance-m 100 --kf-every-nth 3 --kf-min-landmark-observations 0 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(LastJsonLine(r.out)["vertices_after"], 11);  // 0, 4, 8, ..., 36, 39
+  // The default keeps extra vertices so that landmarks keep their support (4 observers each).
+  r = Run("keyframe '" + path + "' -o '" + Path("kf4.lmap") + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json supported = LastJsonLine(r.out);
+  EXPECT_GT(supported["vertices_after"].get<int>(), 6);
+  EXPECT_EQ(supported["vertices_after"].get<int>(), 6 + supported["support_keyframes"].get<int>());
+  EXPECT_TRUE(map::CheckConsistency(map::LoadMap(Path("kf4.lmap")).value()).ok());
   r = Run("keyframe '" + path + "' -o '" + Path("kf3.lmap") + "' --kf-every-nth 0");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("kf_every_nth: expected >= 1, got 0"), std::string::npos) << r.err;

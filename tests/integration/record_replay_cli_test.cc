@@ -3,6 +3,8 @@
 // replay records the same data with host stamps; bad input fails naming the file; `devices`
 // lists what discovery and libusb see (nothing here) and identities from a fake sysfs tree.
 
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -115,6 +117,42 @@ TEST_F(RecordReplayCliTest, PacedReplayRecordsTheSameDataOnTheHostClock) {
   }
   EXPECT_EQ(paced->frames(1)[9].t_ns - paced->imu()[0].t_ns,
             (session.frames[1][9].t_ns - session.imu[0].t_ns) / 20);
+}
+
+TEST_F(RecordReplayCliTest, RecordingASimSourceAtRateZeroKeepsEveryFrame) {
+  // 1 s of session 0 of `longmap sim city --sessions 1 --seed 3 --mono`, rendered live.
+  const std::string config =
+      WriteConfig("sim.yaml",
+                  "source: sim\nreplay:\n  rate: 0\n  restamp_to_host: false\n"
+                  "sim:\n  seed: 3\n  sessions: 1\n  session: 0\n  duration_s: 1\n  stereo: false\n"
+                  "  threads: 2\n");
+  const std::string out = (dir_ / "sim_recording").string();
+  // The simulator ends by itself: record stops at the session's end, not at a wall-clock cut.
+  const testing::RunResult r = Run("record --source '" + config + "' -o '" + out + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json summary = LastJsonLine(r.out);
+  EXPECT_EQ(summary["source"], "sim");
+  EXPECT_EQ(summary["images"], nlohmann::json::array({21}));  // 0, 50, ..., 1000 ms
+  EXPECT_EQ(summary["imu_samples"], 201);                     // 200 Hz, both ends included
+  EXPECT_EQ(summary["source_drops"], 0);
+  EXPECT_EQ(summary["recorder_drops"], 0);
+
+  const core::Expected<io::AslDataset> recorded = io::AslDataset::Open(out);
+  ASSERT_TRUE(recorded.ok()) << recorded.status().ToString();
+  ASSERT_EQ(recorded->frames(0).size(), 21u);
+  ASSERT_EQ(recorded->imu().size(), 201u);
+  // The session's own clock: sim city's first session starts at 1.5e18 ns.
+  const core::TimeNs t0_ns = 1'500'000'000'000'000'000;
+  for (size_t k = 0; k < 21; ++k) {
+    EXPECT_EQ(recorded->frames(0)[k].t_ns, t0_ns + static_cast<core::TimeNs>(k) * 50'000'000) << k;
+  }
+  EXPECT_EQ(recorded->imu().front().t_ns, t0_ns);
+  EXPECT_EQ(recorded->imu().back().t_ns, t0_ns + core::kNsPerSecond);
+  EXPECT_EQ(recorded->rig().cameras.size(), 1u);
+  const core::Expected<cv::Mat> last = recorded->LoadImage(0, 20);
+  ASSERT_TRUE(last.ok()) << last.status().ToString();
+  EXPECT_EQ(last->cols, 752);
+  EXPECT_EQ(last->rows, 480);
 }
 
 TEST_F(RecordReplayCliTest, BadInputFailsNamingTheFile) {

@@ -67,6 +67,27 @@ TEST(SE3, ExpOfPureTranslationAndPureRotation) {
                                         1e-12));
 }
 
+TEST(RightJacobianInverseSE3, MatchesNumericDerivativeOfLogAtAllAngles) {
+  // Both sides of the 1e-2 rad switch to the series, near zero, zero, and a large angle.
+  for (const double angle : {0.0, 1e-7, 5e-3, 0.0101, 0.3, 2.5}) {
+    Vector6d xi;
+    xi.head<3>() = Eigen::Vector3d(0.7, -1.3, 2.1);
+    xi.tail<3>() = angle * Eigen::Vector3d(0.3, -0.5, 0.81).normalized();
+    const auto f = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
+      return (SE3::Exp(xi) * SE3::Exp(d)).Log();
+    };
+    EXPECT_TRUE(testing::JacobianMatches(RightJacobianInverseSE3(xi), f, Vector6d::Zero(),
+                                         /*abs_tol=*/1e-7, /*rel_tol=*/1e-6))
+        << "angle " << angle;
+    const auto g = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
+      return (SE3::Exp(d) * SE3::Exp(xi)).Log();
+    };
+    EXPECT_TRUE(
+        testing::JacobianMatches(LeftJacobianInverseSE3(xi), g, Vector6d::Zero(), 1e-7, 1e-6))
+        << "angle " << angle;
+  }
+}
+
 TEST(SE3, AdjointMovesTangentVectorsAcrossThePose) {
   // T * Exp(xi) == Exp(Ad_T xi) * T.
   std::mt19937 rng(5);
@@ -82,7 +103,8 @@ TEST(SE3, MatrixRoundTripAndProjectionOfNoisyRotation) {
   for (const SE3& T : RandomPoses(20, 3.0)) {
     EXPECT_TRUE(testing::PosesNear(SE3::FromMatrix(T.Matrix()), T, 1e-12, 1e-12));
   }
-  Eigen::Matrix4d M = SE3(ExpSO3(Eigen::Vector3d(0.1, 0.2, 0.3)), Eigen::Vector3d(1, 2, 3)).Matrix();
+  Eigen::Matrix4d M =
+      SE3(ExpSO3(Eigen::Vector3d(0.1, 0.2, 0.3)), Eigen::Vector3d(1, 2, 3)).Matrix();
   M(0, 0) += 1e-6;  // what six decimals in a yaml do to a rotation
   const SE3 T = SE3::FromMatrix(M);
   EXPECT_NEAR(T.q().norm(), 1.0, 1e-15);

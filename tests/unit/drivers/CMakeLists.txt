@@ -21,3 +21,8 @@ longmap_add_test(drivers_replay_test
   LIBS longmap::drivers_record longmap_rosbag_storage)
 set_source_files_properties(rosbag_fixture.cc PROPERTIES COMPILE_OPTIONS "-std=gnu++17")
 target_compile_definitions(drivers_replay_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# drivers/sim: the simulator as a live source, against fakes and against `longmap sim city`.
+longmap_add_test(drivers_sim_test sim_source_test.cc replay_test_data.cc
+  LIBS longmap::drivers_record)
+target_compile_definitions(drivers_sim_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

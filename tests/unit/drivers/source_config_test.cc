@@ -72,7 +72,8 @@ TEST_F(SourceConfigTest, BadValuesAreErrorsNamingTheKey) {
   auto message = [&](const std::string& text) {
     return ReadSourceConfig(Write("bad.yaml", text)).status().message();
   };
-  EXPECT_NE(message("source: camera\n").find("key 'source' must be asl, rosbag or live, got 'camera'"),
+  EXPECT_NE(message("source: camera\n")
+                .find("key 'source' must be asl, rosbag, live or sim, got 'camera'"),
             std::string::npos)
       << message("source: camera\n");
   EXPECT_NE(message("source: rosbag\nrosbag:\n  path: a.bag\n").find("rosbag.calibration"),

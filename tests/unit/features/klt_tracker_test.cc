@@ -102,7 +102,7 @@ TEST_F(KltTrackerTest, RotationPredictionTracksWhatASinglePyramidLevelCannotReac
 
   KltOptions options;
   options.max_level = 0;
-  options.window_size_px = 11;
+  options.window_size_px = 9;
   const ImagePyramid p0 = Pyramid(image0), p1 = Pyramid(image1);
   const auto seeded = TrackKlt(p0, p1, points, &predicted, options);
   const auto unseeded = TrackKlt(p0, p1, points, nullptr, options);

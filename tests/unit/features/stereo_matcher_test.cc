@@ -157,6 +157,84 @@ TEST_F(StereoMatcherTest, FarDepthPriorStillConverges) {
   EXPECT_GT(matches->num_matched, static_cast<int>(0.85 * left.points.size()));
 }
 
+// Disparity errors (px) of the matched features against the plane's d = f b / z, and the number
+// of left features whose match is inside the right image.
+std::vector<double> DisparityErrors(const std::vector<cv::Point2f>& left, const StereoMatches& m,
+                                    double disparity_px, int* visible) {
+  std::vector<double> errors;
+  *visible = 0;
+  for (size_t i = 0; i < left.size(); ++i) {
+    *visible += left[i].x > disparity_px + 4.0;
+    if (!m.matched(i)) continue;
+    const cv::Point2f& r = m.points_right[i];
+    errors.push_back(std::hypot(left[i].x - r.x - disparity_px, left[i].y - r.y));
+  }
+  std::sort(errors.begin(), errors.end());
+  return errors;
+}
+
+TEST_F(StereoMatcherTest, SeededFeaturesMatchOnTheShallowPyramid) {
+  // The depth prior alone cannot reach the truth here: it seeds at 0.3 px disparity and may
+  // search level 0 only (+-5 px), the truth is 16.5 px. The seeds (a previous frame's disparity,
+  // 1.5 px and 0.8 px off) are what finds it, on seeded_klt's levels 0-1.
+  StereoMatcherOptions options;
+  options.depth_prior_m = 100.0;
+  options.klt.max_level = 0;
+  const double disparity_px = kFocalPx * kBaselineM / plane_.depth_m;
+  const Left left = MakeLeft(pinhole_);
+  std::vector<cv::Point2f> seeds;
+  for (const cv::Point2f& p : left.points) {
+    seeds.emplace_back(p.x - static_cast<float>(disparity_px + 1.5), p.y + 0.8f);
+  }
+  const auto matcher = StereoMatcher::Create(pinhole_, pinhole_, T_C1_C0_, options);
+  const auto matches = matcher->Match(left.pyramid, RenderRight(pinhole_, T_C1_C0_), left.points,
+                                      left.bearings, &seeds);
+  ASSERT_TRUE(matches.ok()) << matches.status().ToString();
+  int visible = 0;
+  const std::vector<double> errors = DisparityErrors(left.points, *matches, disparity_px, &visible);
+  EXPECT_EQ(matches->num_seeded, static_cast<int>(left.points.size()));
+  EXPECT_GE(matches->num_matched, static_cast<int>(0.95 * visible));
+  // Only the features whose match leaves the right image fail the seeded search.
+  EXPECT_LE(matches->num_seed_fallbacks,
+            static_cast<int>(left.points.size()) - matches->num_matched);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_LT(errors[errors.size() / 2], 0.05);
+  EXPECT_LT(errors.back(), 0.2);
+
+  // Without the seeds the same matcher finds few of the true matches (KLT on level 0 reaches a
+  // few px; some converge on a wrong spot along the epipolar line): the seeds did the work.
+  const auto unseeded = matcher->Match(left.pyramid, RenderRight(pinhole_, T_C1_C0_),
+                                       left.points, left.bearings);
+  int unseeded_visible = 0;
+  const std::vector<double> unseeded_errors =
+      DisparityErrors(left.points, *unseeded, disparity_px, &unseeded_visible);
+  const auto correct = std::count_if(unseeded_errors.begin(), unseeded_errors.end(),
+                                     [](double e) { return e < 0.2; });
+  EXPECT_LT(correct, static_cast<long>(0.25 * visible));
+}
+
+TEST_F(StereoMatcherTest, WrongSeedsFallBackToTheDepthPrior) {
+  // Seeds 25 px off the epipolar line, beyond the seeded search's +-9 px: each seeded search
+  // fails a check, and the full search from the depth prior finds every match anyway.
+  const double disparity_px = kFocalPx * kBaselineM / plane_.depth_m;
+  const Left left = MakeLeft(pinhole_);
+  std::vector<cv::Point2f> seeds;
+  for (const cv::Point2f& p : left.points) {
+    seeds.emplace_back(p.x - static_cast<float>(disparity_px), p.y + 25.0f);
+  }
+  const auto matches = StereoMatcher::Create(pinhole_, pinhole_, T_C1_C0_, StereoMatcherOptions())
+                           ->Match(left.pyramid, RenderRight(pinhole_, T_C1_C0_), left.points,
+                                   left.bearings, &seeds);
+  ASSERT_TRUE(matches.ok()) << matches.status().ToString();
+  int visible = 0;
+  const std::vector<double> errors = DisparityErrors(left.points, *matches, disparity_px, &visible);
+  EXPECT_GE(matches->num_seed_fallbacks, static_cast<int>(0.9 * visible));
+  EXPECT_GE(matches->num_matched, static_cast<int>(0.95 * visible));
+  ASSERT_FALSE(errors.empty());
+  EXPECT_LT(errors[errors.size() / 2], 0.05);
+  EXPECT_LT(errors.back(), 0.2);
+}
+
 TEST_F(StereoMatcherTest, RejectsBadCalibrationAndInputs) {
   const auto no_baseline =
       StereoMatcher::Create(pinhole_, pinhole_, core::SE3::Identity(), StereoMatcherOptions());
@@ -177,6 +255,12 @@ TEST_F(StereoMatcherTest, RejectsBadCalibrationAndInputs) {
   const ImagePyramid small = ImagePyramid::Build(cv::Mat(100, 100, CV_8UC1, cv::Scalar(0))).value();
   EXPECT_EQ(from_rig->Match(left.pyramid, small, left.points, left.bearings).status().message(),
             "StereoMatcher::Match: right image is 100x100, its camera 376x240");
+  const std::vector<cv::Point2f> one_seed(1);
+  EXPECT_EQ(from_rig
+                ->Match(left.pyramid, left.pyramid, left.points, left.bearings, &one_seed)
+                .status()
+                .message(),
+            "StereoMatcher::Match: 1 seeds for " + std::to_string(left.points.size()) + " points");
   StereoMatcherOptions options;
   options.depth_prior_m = 0.0;
   EXPECT_EQ(options.Validate().message(),

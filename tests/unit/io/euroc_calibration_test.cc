@@ -9,6 +9,10 @@ namespace longmap::io {
 namespace {
 
 using testing::TempFolder;
+using testing::ExpectMalformedRejected;
+using testing::MalformedCase;
+using testing::MalformedCaseName;
+using testing::Replace;
 using testing::WriteText;
 
 // mav0/cam0/sensor.yaml of the EuRoC MAV dataset (MH_01_easy), verbatim.
@@ -55,12 +59,6 @@ gyroscope_random_walk: 1.9393e-05       # [ rad / s^2 / sqrt(Hz) ] ( gyro bias d
 accelerometer_noise_density: 2.0000e-3  # [ m / s^2 / sqrt(Hz) ]   ( accel "white noise" )
 accelerometer_random_walk: 3.0000e-3    # [ m / s^3 / sqrt(Hz) ].  ( accel bias diffusion )
 )";
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t pos = text.find(from);
-  LONGMAP_CHECK(pos != std::string::npos, "fixture does not contain " + from);
-  return text.replace(pos, from.size(), to);
-}
 
 TEST(EurocCalibrationTest, ReadsTheRealCam0SensorYaml) {
   TempFolder dir;
@@ -175,21 +173,11 @@ TEST(EurocCalibrationTest, NumbersAreFloatsForYaml11Readers) {
 }
 
 // Each malformed file is rejected with the file, the line and the key.
-struct MalformedCase {
-  const char* name;
-  std::string text;
-  std::string message;  // after "<path>:"
-};
-
 class EurocMalformedTest : public ::testing::TestWithParam<MalformedCase> {};
 
 TEST_P(EurocMalformedTest, IsRejectedWithFileLineAndKey) {
-  TempFolder dir;
-  const std::string path = dir.Join("sensor.yaml");
-  WriteText(path, GetParam().text);
-  core::Expected<EurocCameraYaml> cam = ReadEurocCameraYaml(path);
-  ASSERT_FALSE(cam.ok());
-  EXPECT_EQ(cam.status().message(), path + ":" + GetParam().message);
+  ExpectMalformedRejected("sensor.yaml", GetParam(),
+                          [](const std::string& path) { return ReadEurocCameraYaml(path); });
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -234,7 +222,7 @@ INSTANTIATE_TEST_SUITE_P(
                       Replace(kEurocCam0Yaml, "367.215", "967.215"),
                       "18: key 'intrinsics': pinhole-radtan camera: principal point cx = "
                       "967.215: expected inside the image, in [-0.5, 751.5)"}),
-    [](const ::testing::TestParamInfo<MalformedCase>& info) { return info.param.name; });
+    MalformedCaseName);
 
 TEST(EurocCalibrationTest, MissingFileIsNamed) {
   core::Expected<EurocCameraYaml> cam = ReadEurocCameraYaml("/nonexistent/cam0/sensor.yaml");

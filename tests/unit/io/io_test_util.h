@@ -1,7 +1,8 @@
 #pragma once
 
-// Helpers of the io tests: a temporary folder that cleans up after itself, file writing, a
-// calibrated test rig and rig comparison.
+// Helpers of the io tests: a temporary folder that cleans up after itself, file writing, edited
+// fixtures and the malformed-file check of the calibration readers, a calibrated test rig and rig
+// comparison.
 
 #include <stdlib.h>  // mkdtemp
 
@@ -65,6 +66,39 @@ inline std::map<std::string, std::string> ReadTree(const std::string& root) {
     }
   }
   return files;
+}
+
+// `text` with the first occurrence of `from` replaced by `to`; `from` must occur (a fixture edit
+// that silently matches nothing would test the unedited file).
+inline std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t pos = text.find(from);
+  LONGMAP_CHECK(pos != std::string::npos, "fixture does not contain " + from);
+  return text.replace(pos, from.size(), to);
+}
+
+// A malformed calibration file and the exact message its reader must fail with.
+struct MalformedCase {
+  const char* name;
+  std::string text;
+  std::string message;  // after "<path>:"
+};
+
+// The gtest name of a parameterized MalformedCase (INSTANTIATE_TEST_SUITE_P's last argument).
+inline std::string MalformedCaseName(const ::testing::TestParamInfo<MalformedCase>& info) {
+  return info.param.name;
+}
+
+// Writes the case's text to `file_name` in a fresh folder, reads it with `read` (path ->
+// Expected<T>) and expects the failure "<path>:<message>".
+template <typename ReadFunction>
+void ExpectMalformedRejected(const std::string& file_name, const MalformedCase& c,
+                             const ReadFunction& read) {
+  TempFolder dir;
+  const std::string path = dir.Join(file_name);
+  WriteText(path, c.text);
+  const auto result = read(path);
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().message(), path + ":" + c.message);
 }
 
 inline sensors::Camera MakeCamera(sensors::CameraModelType type, int width, int height,

@@ -9,6 +9,10 @@ namespace longmap::io {
 namespace {
 
 using testing::TempFolder;
+using testing::ExpectMalformedRejected;
+using testing::MalformedCase;
+using testing::MalformedCaseName;
+using testing::Replace;
 using testing::WriteText;
 
 // A Kalibr camchain-imucam in Kalibr's output layout, for the EuRoC VI-sensor: T_cam_imu is the
@@ -77,12 +81,6 @@ constexpr const char* kKalibrImuResult = R"(imu0:
   time_offset: 0.0
   update_rate: 200.0
 )";
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t pos = text.find(from);
-  LONGMAP_CHECK(pos != std::string::npos, "fixture does not contain " + from);
-  return text.replace(pos, from.size(), to);
-}
 
 TEST(KalibrCalibrationTest, ReadsAStereoCamchain) {
   TempFolder dir;
@@ -183,21 +181,11 @@ TEST(KalibrCalibrationTest, RejectsDifferentTimeShifts) {
                    "one camera-IMU time offset");
 }
 
-struct MalformedCase {
-  const char* name;
-  std::string text;
-  std::string message;  // after "<path>:"
-};
-
 class KalibrMalformedTest : public ::testing::TestWithParam<MalformedCase> {};
 
 TEST_P(KalibrMalformedTest, IsRejectedWithFileLineAndKey) {
-  TempFolder dir;
-  const std::string path = dir.Join("camchain.yaml");
-  WriteText(path, GetParam().text);
-  core::Expected<sensors::Rig> rig = ReadKalibrCamchain(path);
-  ASSERT_FALSE(rig.ok());
-  EXPECT_EQ(rig.status().message(), path + ":" + GetParam().message);
+  ExpectMalformedRejected("camchain.yaml", GetParam(),
+                          [](const std::string& path) { return ReadKalibrCamchain(path); });
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -227,15 +215,14 @@ INSTANTIATE_TEST_SUITE_P(
                       "supported), got 'omni'"},
         MalformedCase{"NoCameras", "imu0: {}\n",
                       "1: key 'cam0' is required but missing"}),
-    [](const ::testing::TestParamInfo<MalformedCase>& info) { return info.param.name; });
+    MalformedCaseName);
 
 TEST(KalibrCalibrationTest, ImuWithAMissingKeyIsRejected) {
-  TempFolder dir;
-  const std::string path = dir.Join("imu.yaml");
-  WriteText(path, Replace(kKalibrImuResult, "  gyroscope_random_walk: 4.0e-06\n", ""));
-  core::Expected<sensors::ImuCalibration> imu = ReadKalibrImu(path);
-  ASSERT_FALSE(imu.ok());
-  EXPECT_EQ(imu.status().message(), path + ":2: key 'imu0.gyroscope_random_walk' is required but missing");
+  ExpectMalformedRejected(
+      "imu.yaml",
+      {"MissingKey", Replace(kKalibrImuResult, "  gyroscope_random_walk: 4.0e-06\n", ""),
+       "2: key 'imu0.gyroscope_random_walk' is required but missing"},
+      [](const std::string& path) { return ReadKalibrImu(path); });
 }
 
 }  // namespace

@@ -9,6 +9,10 @@ namespace longmap::io {
 namespace {
 
 using testing::TempFolder;
+using testing::ExpectMalformedRejected;
+using testing::MalformedCase;
+using testing::MalformedCaseName;
+using testing::Replace;
 using testing::WriteText;
 
 // An ncamera file in the layout of maplab's applications/rovioli/share/ncamera-euroc.yaml.
@@ -108,12 +112,6 @@ cameras:
     data: [1, 0, 0, 0.01, 0, 1, 0, 0.02, 0, 0, 1, 0.03, 0, 0, 0, 1]
 )";
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t pos = text.find(from);
-  LONGMAP_CHECK(pos != std::string::npos, "fixture does not contain " + from);
-  return text.replace(pos, from.size(), to);
-}
-
 TEST(MaplabCalibrationTest, ReadsTheEurocNCamera) {
   TempFolder dir;
   WriteText(dir.Join("ncamera.yaml"), kNCameraEuroc);
@@ -184,21 +182,11 @@ TEST(MaplabCalibrationTest, WritingIsDeterministic) {
   EXPECT_NE(a.find("label: \"test rig\"\n"), std::string::npos);
 }
 
-struct MalformedCase {
-  const char* name;
-  std::string text;
-  std::string message;  // after "<path>:"
-};
-
 class MaplabMalformedTest : public ::testing::TestWithParam<MalformedCase> {};
 
 TEST_P(MaplabMalformedTest, IsRejectedWithFileLineAndKey) {
-  TempFolder dir;
-  const std::string path = dir.Join("ncamera.yaml");
-  WriteText(path, GetParam().text);
-  core::Expected<sensors::Rig> rig = ReadMaplabNCamera(path);
-  ASSERT_FALSE(rig.ok());
-  EXPECT_EQ(rig.status().message(), path + ":" + GetParam().message);
+  ExpectMalformedRejected("ncamera.yaml", GetParam(),
+                          [](const std::string& path) { return ReadMaplabNCamera(path); });
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -227,15 +215,14 @@ INSTANTIATE_TEST_SUITE_P(
                               "    data: [1, 0, 0, 0.01, 0, 1, 0, 0.02, 0, 0, 1, 0.03, 0, 0, 0, 1]\n",
                               ""),
                       "4: key 'T_B_C' is required but missing"}),
-    [](const ::testing::TestParamInfo<MalformedCase>& info) { return info.param.name; });
+    MalformedCaseName);
 
 TEST(MaplabCalibrationTest, ImuWithAWrongTypeIsRejected) {
-  TempFolder dir;
-  const std::string path = dir.Join("imu.yaml");
-  WriteText(path, Replace(kImuAdis, "gyro_noise_density: 1e-4", "gyro_noise_density: {a: 1}"));
-  core::Expected<sensors::ImuCalibration> imu = ReadMaplabImu(path);
-  ASSERT_FALSE(imu.ok());
-  EXPECT_EQ(imu.status().message(), path + ":7: key 'sigmas.gyro_noise_density' must be a number");
+  ExpectMalformedRejected(
+      "imu.yaml",
+      {"WrongType", Replace(kImuAdis, "gyro_noise_density: 1e-4", "gyro_noise_density: {a: 1}"),
+       "7: key 'sigmas.gyro_noise_density' must be a number"},
+      [](const std::string& path) { return ReadMaplabImu(path); });
 }
 
 }  // namespace

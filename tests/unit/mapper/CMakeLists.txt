@@ -5,7 +5,7 @@ longmap_add_test(mapper_optimization_test
   optimization_factors_test.cc optimization_test.cc
   LIBS longmap::mapper longmap_synthetic_vi_map)
 longmap_add_test(mapper_posegraph_test
-  bal_test.cc posegraph_g2o_test.cc posegraph_map_test.cc posegraph_optimizer_test.cc
+  bal_test.cc ceres_solve_test.cc posegraph_g2o_test.cc posegraph_map_test.cc posegraph_optimizer_test.cc
   posegraph_residuals_test.cc
   LIBS longmap::mapper longmap::eval longmap_synthetic_map)
 longmap_add_test(mapper_summarization_test summarization_test.cc

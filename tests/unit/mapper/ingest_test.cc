@@ -12,6 +12,7 @@
 #include <set>
 
 #include "mapper/ingest.h"
+#include "shared/core/resource_usage.h"
 #include "shared/core/yaml_options.h"
 #include "shared/io/asl_dataset.h"
 #include "shared/map/consistency.h"
@@ -261,12 +262,12 @@ TEST_F(IngestTest, GoodLandmarksLieOnTheSimulatedSurfaces) {
   }
   ASSERT_GT(relative_errors.size(), 100u);
   std::printf("landmark range error against the simulated surfaces: median %.4f, p90 %.4f (%zu)\n",
-              Percentile(relative_errors, 0.5), Percentile(relative_errors, 0.9),
+              core::Percentile(relative_errors, 0.5), core::Percentile(relative_errors, 0.9),
               relative_errors.size());
   const double max_median_relative_error = 0.04;
   const double max_p90_relative_error = 0.15;  // corners and depth edges: the ray grazes
-  EXPECT_LT(Percentile(relative_errors, 0.5), max_median_relative_error);
-  EXPECT_LT(Percentile(relative_errors, 0.9), max_p90_relative_error);
+  EXPECT_LT(core::Percentile(relative_errors, 0.5), max_median_relative_error);
+  EXPECT_LT(core::Percentile(relative_errors, 0.9), max_p90_relative_error);
 }
 
 TEST(IngestOptionsTest, UnknownKeyInTheYamlIsAnErrorNamingFileLineAndKey) {
@@ -333,10 +334,10 @@ TEST(TrackCollectorTest, ATrackThatLivesThroughAResetBecomesTwoCandidates) {
 }
 
 TEST(PercentileTest, NearestRank) {
-  EXPECT_EQ(Percentile({}, 0.5), 0.0);
-  EXPECT_EQ(Percentile({5.0, 1.0, 3.0}, 0.5), 3.0);
-  EXPECT_EQ(Percentile({5.0, 1.0, 3.0}, 1.0), 5.0);
-  EXPECT_EQ(Percentile({5.0, 1.0, 3.0, 2.0}, 0.0), 1.0);
+  EXPECT_EQ(core::Percentile({}, 0.5), 0.0);
+  EXPECT_EQ(core::Percentile({5.0, 1.0, 3.0}, 0.5), 3.0);
+  EXPECT_EQ(core::Percentile({5.0, 1.0, 3.0}, 1.0), 5.0);
+  EXPECT_EQ(core::Percentile({5.0, 1.0, 3.0, 2.0}, 0.0), 1.0);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// Keyframing keeps exactly the vertices maplab's rules say, in maplab's test order, and merges the
-// rest without losing IMU samples, relative-pose information or landmarks.
+// Keyframing keeps exactly the vertices maplab's rules say, in maplab's test order, plus exactly the
+// vertices the landmark-support rule needs; kept vertices keep every observation, and the rest are
+// merged without losing IMU samples, relative-pose information or supported landmarks.
 
 #include "mapper/keyframing.h"
 
@@ -32,11 +33,11 @@ std::vector<int> Range(int begin, int end) {
   return r;
 }
 
-// The indices (into h.vertices) and reasons of the selected keyframes.
+// The indices (into h.vertices) and reasons of the keyframes maplab's rules select.
 std::vector<std::pair<int, KeyframeReason>> Selected(const testing::HandBuiltMap& h,
                                                      const KeyframingOptions& options = {}) {
   std::vector<std::pair<int, KeyframeReason>> out;
-  for (const Keyframe& k : SelectKeyframes(h.map, h.mission, options)) {
+  for (const Keyframe& k : SelectKeyframesByRules(h.map, h.mission, options)) {
     const int index = static_cast<int>(std::find(h.vertices.begin(), h.vertices.end(), k.id) - h.vertices.begin());
     out.emplace_back(index, k.reason);
   }
@@ -114,10 +115,116 @@ TEST(KeyframingTest, LoopClosureVerticesAreKept) {
   EXPECT_EQ(Selected(h), (std::vector<std::pair<int, R>>{{0, R::kFirst}, {2, R::kLoopClosure}, {5, R::kLast}}));
 }
 
+// The indices and reasons of the full selection (rules, then landmark support).
+std::vector<std::pair<int, KeyframeReason>> SelectedWithSupport(const testing::HandBuiltMap& h,
+                                                                const KeyframingOptions& options = {}) {
+  std::vector<std::pair<int, KeyframeReason>> out;
+  for (const Keyframe& k : SelectKeyframes(h.map, h.mission, options)) {
+    const int index = static_cast<int>(std::find(h.vertices.begin(), h.vertices.end(), k.id) - h.vertices.begin());
+    out.emplace_back(index, k.reason);
+  }
+  return out;
+}
+
+// Five vertices 0.1 m apart along x, all seeing landmarks 0..29: the rules keep only the first and
+// the last, which leaves those landmarks 2 of their 5 observations. Vertex 3 also sees landmark 30
+// (its only observation) and 31, which vertex 1 sees too.
+testing::HandBuiltMap SupportMap(map::IdGenerator* ids) {
+  std::vector<core::SE3> poses;
+  for (int i = 0; i < 5; ++i) poses.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1 * i, 0, 0));
+  std::vector<std::vector<int>> observed(5, Range(0, 30));
+  observed[1].push_back(31);
+  observed[3].push_back(30);
+  observed[3].push_back(31);
+  return BuildHandMap(poses, observed, Wall(32), ids);
+}
+
+TEST(KeyframingTest, LandmarkSupportKeepsTheWidestBaselineObserversUntilFourObservationsRemain) {
+  map::IdGenerator ids(9);
+  const auto h = SupportMap(&ids);
+  EXPECT_EQ(Selected(h), (std::vector<std::pair<int, R>>{{0, R::kFirst}, {4, R::kLast}}));
+  // Landmark 0 (the first seen) has kept observers at x = 0 and 0.4 m: x = 0.2 m is farthest from
+  // both (0.2 m), then x = 0.1 and 0.3 m tie at 0.1 m and the earlier wins. Four observations
+  // then satisfy every landmark of 0..29; 30 and 31 have fewer than four and are not protected.
+  EXPECT_EQ(SelectedWithSupport(h), (std::vector<std::pair<int, R>>{
+                                        {0, R::kFirst}, {1, R::kLandmarkSupport}, {2, R::kLandmarkSupport}, {4, R::kLast}}));
+  KeyframingOptions three;
+  three.kf_min_landmark_observations = 3;
+  EXPECT_EQ(SelectedWithSupport(h, three),
+            (std::vector<std::pair<int, R>>{{0, R::kFirst}, {2, R::kLandmarkSupport}, {4, R::kLast}}));
+  KeyframingOptions maplab_only;
+  maplab_only.kf_min_landmark_observations = 0;
+  EXPECT_EQ(SelectedWithSupport(h, maplab_only), Selected(h));
+}
+
+TEST(KeyframingTest, KeptVerticesKeepEveryObservationAndOrphanedLandmarksAreRemovedAndCounted) {
+  map::IdGenerator ids(10);
+  auto h = SupportMap(&ids);
+  std::vector<std::vector<map::LandmarkId>> links_before;
+  for (const map::VertexId& v : h.vertices) links_before.push_back(h.map.vertex(v).frames[0].landmark_ids);
+  ASSERT_EQ(h.map.num_observations(), 153u);  // 5 * 30 + 1 + 2
+
+  const auto result = KeyframeMap(&h.map, {});
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_TRUE(map::CheckConsistency(h.map).ok()) << map::CheckConsistency(h.map).ToString();
+  EXPECT_EQ(h.map.MissionVertices(h.mission),
+            (std::vector<map::VertexId>{h.vertices[0], h.vertices[1], h.vertices[2], h.vertices[4]}));
+  EXPECT_EQ(result->support_keyframes, 2);
+  // Kept vertices: every keypoint still observes what it observed.
+  for (const int i : {0, 1, 2, 4}) EXPECT_EQ(h.map.vertex(h.vertices[i]).frames[0].landmark_ids, links_before[i]) << i;
+  // Vertex 3's 32 observations left with it; everything else stayed.
+  EXPECT_EQ(result->observations_before, 153);
+  EXPECT_EQ(result->observations_removed, 32);
+  EXPECT_EQ(result->observations_after, 121);
+  EXPECT_EQ(h.map.num_observations(), 121u);
+  // Landmarks 0..29 keep four observations each; 31 keeps vertex 1's; 30 lost its only one.
+  for (int l = 0; l < 30; ++l) EXPECT_EQ(h.map.landmark(h.landmarks[l]).observations.size(), 4u) << l;
+  EXPECT_EQ(h.map.landmark(h.landmarks[31]).observations,
+            (std::vector<map::Observation>{{h.vertices[1], 0, 30}}));
+  EXPECT_FALSE(h.map.HasLandmark(h.landmarks[30]));
+  EXPECT_EQ(result->landmarks_removed, 1);
+  EXPECT_EQ(h.map.num_landmarks(), 31u);
+}
+
+TEST(KeyframingTest, SupportedLandmarksKeepTheMinimumOnASyntheticMap) {
+  map::IdGenerator ids(12);
+  testing::SyntheticMapOptions synthetic_options;
+  synthetic_options.vertices_per_mission = 120;
+  synthetic_options.vertex_spacing_m = 0.1;
+  map::Map map = testing::BuildSyntheticMap(synthetic_options, &ids).map;
+  std::unordered_map<map::LandmarkId, size_t> observations_before;
+  for (const auto& [id, l] : map.landmarks()) observations_before[id] = l.observations.size();
+  const size_t landmarks_before = map.num_landmarks();
+  const auto result = KeyframeMap(&map, {});
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  ASSERT_TRUE(map::CheckConsistency(map).ok());
+  EXPECT_LT(result->vertices_after, result->vertices_before);
+  int64_t removed = 0;
+  for (const auto& [id, before] : observations_before) {
+    if (!map.HasLandmark(id)) {
+      EXPECT_LT(before, 4u);  // only unprotected landmarks can disappear
+      ++removed;
+      continue;
+    }
+    const size_t after = map.landmark(id).observations.size();
+    EXPECT_GE(after, std::min<size_t>(before, 4)) << id.Hex();
+    if (before > 0) {
+      EXPECT_GE(after, 1u) << id.Hex();  // a landmark that stays is still observed
+    }
+  }
+  EXPECT_EQ(result->landmarks_removed, removed);
+  EXPECT_EQ(map.num_landmarks(), landmarks_before - static_cast<size_t>(removed));
+  EXPECT_EQ(result->observations_after, result->observations_before - result->observations_removed);
+  EXPECT_EQ(result->observations_after, static_cast<int64_t>(map.num_observations()));
+}
+
 TEST(KeyframingTest, OptionsAreValidated) {
   KeyframingOptions options;
   options.kf_distance_m = 0.0;
   EXPECT_EQ(options.Validate().message(), "kf_distance_m: expected > 0, got 0.000000");
+  options = {};
+  options.kf_min_landmark_observations = -1;
+  EXPECT_EQ(options.Validate().message(), "kf_min_landmark_observations: expected >= 0, got -1");
   options = {};
   options.kf_every_nth = 0;
   EXPECT_FALSE(options.Validate().ok());
@@ -159,7 +266,7 @@ TEST(KeyframingTest, MergingKeepsImuSamplesComposesOdometryAndKeepsLandmarks) {
   }
   EXPECT_EQ(result->vertices_after, static_cast<int64_t>(after.size()));
   EXPECT_EQ(result->observations_removed, static_cast<int64_t>(observations_before - map.num_observations()));
-  EXPECT_EQ(map.num_landmarks(), landmarks_before);  // no landmark is deleted
+  EXPECT_EQ(map.num_landmarks(), landmarks_before - static_cast<size_t>(result->landmarks_removed));
 
   std::vector<core::TimeNs> merged_times;
   for (size_t i = 0; i + 1 < after.size(); ++i) {

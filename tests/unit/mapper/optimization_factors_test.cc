@@ -14,6 +14,7 @@
 #include "mapper/optimization/point_reprojection_factor.h"
 #include "shared/core/so3.h"
 #include "shared/vio/pose_manifold.h"
+#include "tests/testing/cost_function_check.h"
 #include "tests/testing/jacobian_check.h"
 
 namespace longmap::mapper {
@@ -39,45 +40,12 @@ core::SE3 ForwardExtrinsics() {
   return core::SE3(R_I_C, Eigen::Vector3d(0.05, -0.02, 0.01));
 }
 
-std::vector<double> ToVector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+using testing::ToVector;
 
-// Each block's tangent Jacobian (ambient x PlusJacobian for poses, as Ceres forms it) against
-// differences of the residual with that block moved by PoseManifold::Plus (poses) or +.
+// Each block's tangent Jacobian against differences of the residual under its manifold's Plus.
 void CheckJacobians(const ceres::CostFunction& cost, const std::vector<std::vector<double>>& params,
                     const std::vector<bool>& is_pose) {
-  const vio::PoseManifold manifold;
-  const int rows = cost.num_residuals();
-  std::vector<const double*> ptrs;
-  for (const auto& p : params) ptrs.push_back(p.data());
-  std::vector<vio::RowMajorJacobian> J(params.size());
-  std::vector<double*> jac;
-  for (size_t i = 0; i < params.size(); ++i) {
-    J[i].resize(rows, static_cast<int>(params[i].size()));
-    jac.push_back(J[i].data());
-  }
-  Eigen::VectorXd r(rows);
-  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r.data(), jac.data()));
-  for (size_t i = 0; i < params.size(); ++i) {
-    const Eigen::MatrixXd J_tangent =
-        is_pose[i] ? Eigen::MatrixXd(J[i] * vio::PosePlusJacobian(params[i].data()))
-                   : Eigen::MatrixXd(J[i]);
-    const testing::VectorFunction f = [&, i](const Eigen::VectorXd& d) -> Eigen::VectorXd {
-      std::vector<double> moved = params[i];
-      if (is_pose[i]) {
-        manifold.Plus(params[i].data(), d.data(), moved.data());
-      } else {
-        for (int k = 0; k < d.size(); ++k) moved[k] += d[k];
-      }
-      std::vector<const double*> p = ptrs;
-      p[i] = moved.data();
-      Eigen::VectorXd out(rows);
-      EXPECT_TRUE(cost.Evaluate(p.data(), out.data(), nullptr));
-      return out;
-    };
-    EXPECT_TRUE(
-        testing::JacobianMatches(J_tangent, f, Eigen::VectorXd::Zero(J_tangent.cols()), 1e-5, 1e-5))
-        << "parameter block " << i;
-  }
+  testing::ExpectCostFunctionJacobiansMatch(cost, params, is_pose, 1e-5, 1e-5);
 }
 
 TEST(PointReprojectionFactor, ResidualIsTheWhitenedPixelErrorAndJacobiansMatchNumeric) {

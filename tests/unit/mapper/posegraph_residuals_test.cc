@@ -30,27 +30,6 @@ core::SE3 PlusPose(const core::SE3& T, const Eigen::VectorXd& d) {
   return core::SE3(T.q() * core::ExpSO3(d.tail<3>()), T.t() + d.head<3>());
 }
 
-TEST(RightJacobianInverseSE3, MatchesNumericDerivativeOfLogAtAllAngles) {
-  std::mt19937_64 rng(7);
-  // Both sides of the 1e-2 rad switch to the series, near zero, zero, and a large angle.
-  for (const double angle : {0.0, 1e-7, 5e-3, 0.0101, 0.3, 2.5}) {
-    core::Vector6d xi;
-    xi.head<3>() = Eigen::Vector3d(0.7, -1.3, 2.1);
-    xi.tail<3>() = angle * Eigen::Vector3d(0.3, -0.5, 0.81).normalized();
-    const auto f = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
-      return (core::SE3::Exp(xi) * core::SE3::Exp(d)).Log();
-    };
-    EXPECT_TRUE(JacobianMatches(RightJacobianInverseSE3(xi), f, core::Vector6d::Zero(),
-                                /*abs_tol=*/1e-7, /*rel_tol=*/1e-6))
-        << "angle " << angle;
-    const auto g = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
-      return (core::SE3::Exp(d) * core::SE3::Exp(xi)).Log();
-    };
-    EXPECT_TRUE(JacobianMatches(LeftJacobianInverseSE3(xi), g, core::Vector6d::Zero(), 1e-7, 1e-6))
-        << "angle " << angle;
-  }
-}
-
 TEST(Residual3d, IsZeroAtTheMeasurementAndEqualsTheInjectedTangentNoise) {
   std::mt19937_64 rng(3);
   const core::SE3 T_i = RandomPose(&rng, 1.0), T_j = RandomPose(&rng, 2.0);

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "shared/sensors/camera.h"
+#include "tests/unit/sensors/opencv_reference.h"
 #include "tests/unit/sensors/test_cameras.h"
 
 namespace longmap::sensors {
@@ -54,27 +55,13 @@ TEST(PinholeEquidistant, WithoutDistortionIsTheIdealEquidistantLens) {
 
 TEST(PinholeEquidistant, MatchesOpenCvFisheyeInFrontOfTheCamera) {
   const Camera camera = TumViLikeFisheye();
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> lateral(-3.0, 3.0);
-  std::uniform_real_distribution<double> depth(0.3, 30.0);
-  std::vector<cv::Point3d> object_points;
-  for (int i = 0; i < 500; ++i) {
-    const double z = depth(rng);
-    object_points.emplace_back(lateral(rng) * z, lateral(rng) * z, z);
-  }
-  const cv::Matx33d K(camera.fx(), 0, camera.cx(), 0, camera.fy(), camera.cy(), 0, 0, 1);
+  const std::vector<cv::Point3d> object_points =
+      testing::RandomPointsInFront(/*seed=*/11, /*max_tan=*/3.0);
   const cv::Vec4d D(camera.params()[4], camera.params()[5], camera.params()[6], camera.params()[7]);
   std::vector<cv::Point2d> image_points;
-  cv::fisheye::projectPoints(object_points, image_points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K,
-                             D);
-  ASSERT_EQ(image_points.size(), object_points.size());
-  for (size_t i = 0; i < object_points.size(); ++i) {
-    const cv::Point3d& p = object_points[i];
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(camera.Project({p.x, p.y, p.z}, &uv));
-    EXPECT_NEAR(uv.x(), image_points[i].x, 1e-9) << i;
-    EXPECT_NEAR(uv.y(), image_points[i].y, 1e-9) << i;
-  }
+  cv::fisheye::projectPoints(object_points, image_points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
+                             testing::OpenCvCameraMatrix(camera), D);
+  testing::ExpectProjectsAsOpenCv(camera, object_points, image_points);
 }
 
 TEST(PinholeEquidistant, DomainEndsWhereThePolynomialFolds) {

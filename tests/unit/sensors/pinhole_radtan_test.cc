@@ -11,6 +11,7 @@
 
 #include "shared/sensors/camera.h"
 #include "tests/testing/jacobian_check.h"
+#include "tests/unit/sensors/opencv_reference.h"
 #include "tests/unit/sensors/test_cameras.h"
 
 namespace longmap::sensors {
@@ -37,27 +38,14 @@ TEST(PinholeRadtan, ProjectsAHandComputedPoint) {
 
 TEST(PinholeRadtan, MatchesOpenCvProjectPoints) {
   const Camera camera = EurocCam0();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> lateral(-1.2, 1.2);
-  std::uniform_real_distribution<double> depth(0.3, 30.0);
-  std::vector<cv::Point3d> object_points;
-  for (int i = 0; i < 500; ++i) {
-    const double z = depth(rng);
-    object_points.emplace_back(lateral(rng) * z, lateral(rng) * z, z);
-  }
-  const cv::Matx33d K(camera.fx(), 0, camera.cx(), 0, camera.fy(), camera.cy(), 0, 0, 1);
+  const std::vector<cv::Point3d> object_points =
+      testing::RandomPointsInFront(/*seed=*/7, /*max_tan=*/1.2);
   const std::vector<double> dist = {testing::kEurocK1, testing::kEurocK2, testing::kEurocP1,
                                     testing::kEurocP2};
   std::vector<cv::Point2d> image_points;
-  cv::projectPoints(object_points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, dist, image_points);
-  ASSERT_EQ(image_points.size(), object_points.size());
-  for (size_t i = 0; i < object_points.size(); ++i) {
-    const cv::Point3d& p = object_points[i];
-    Eigen::Vector2d uv;
-    ASSERT_TRUE(camera.Project({p.x, p.y, p.z}, &uv));
-    EXPECT_NEAR(uv.x(), image_points[i].x, 1e-9) << i;
-    EXPECT_NEAR(uv.y(), image_points[i].y, 1e-9) << i;
-  }
+  cv::projectPoints(object_points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0),
+                    testing::OpenCvCameraMatrix(camera), dist, image_points);
+  testing::ExpectProjectsAsOpenCv(camera, object_points, image_points);
 }
 
 TEST(PinholeRadtan, FoldRadiusIsTheFirstRootOfTheRadialDerivative) {

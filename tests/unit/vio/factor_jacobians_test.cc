@@ -16,6 +16,7 @@
 #include "shared/vio/marginalization.h"
 #include "shared/vio/pose_manifold.h"
 #include "shared/vio/reprojection_factor.h"
+#include "tests/testing/cost_function_check.h"
 #include "tests/testing/jacobian_check.h"
 
 namespace longmap::vio {
@@ -35,40 +36,13 @@ core::SE3 RandomPose(std::mt19937* rng, double translation_m = 1.0) {
 void CheckCostFunction(const ceres::CostFunction& cost, std::vector<std::vector<double>> params,
                        const std::vector<bool>& is_pose, double abs_tol = 1e-6,
                        double rel_tol = 1e-5) {
-  const PoseManifold pose_manifold;
+  const std::vector<RowMajorJacobian> J =
+      testing::ExpectCostFunctionJacobiansMatch(cost, params, is_pose, abs_tol, rel_tol);
+  if (J.empty()) return;  // Evaluate failed, reported above
   const int rows = cost.num_residuals();
   const size_t nb = params.size();
   std::vector<const double*> ptrs(nb);
   for (size_t i = 0; i < nb; ++i) ptrs[i] = params[i].data();
-  std::vector<RowMajorJacobian> J(nb);
-  std::vector<double*> jac_ptrs(nb);
-  for (size_t i = 0; i < nb; ++i) {
-    J[i].resize(rows, params[i].size());
-    jac_ptrs[i] = J[i].data();
-  }
-  Eigen::VectorXd r(rows);
-  ASSERT_TRUE(cost.Evaluate(ptrs.data(), r.data(), jac_ptrs.data()));
-  for (size_t i = 0; i < nb; ++i) {
-    const Eigen::MatrixXd J_tangent =
-        is_pose[i] ? Eigen::MatrixXd(J[i] * PosePlusJacobian(params[i].data()))
-                   : Eigen::MatrixXd(J[i]);
-    const testing::VectorFunction f = [&, i](const Eigen::VectorXd& d) -> Eigen::VectorXd {
-      std::vector<double> moved = params[i];
-      if (is_pose[i]) {
-        pose_manifold.Plus(params[i].data(), d.data(), moved.data());
-      } else {
-        for (int k = 0; k < d.size(); ++k) moved[k] += d[k];
-      }
-      std::vector<const double*> p = ptrs;
-      p[i] = moved.data();
-      Eigen::VectorXd out(rows);
-      EXPECT_TRUE(cost.Evaluate(p.data(), out.data(), nullptr));
-      return out;
-    };
-    EXPECT_TRUE(testing::JacobianMatches(J_tangent, f, Eigen::VectorXd::Zero(J_tangent.cols()),
-                                         abs_tol, rel_tol))
-        << "parameter block " << i;
-  }
   // Ceres' own numeric differentiation (central differences) of the residual in ambient
   // coordinates, mapped to the tangent space by the manifold's PlusJacobian as Ceres' solver does;
   // the analytic ambient Jacobian mapped the same way must agree.
@@ -108,7 +82,7 @@ void CheckCostFunction(const ceres::CostFunction& cost, std::vector<std::vector<
   }
 }
 
-std::vector<double> ToVector(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+using testing::ToVector;
 
 TEST(PoseManifold, PlusMinusAndJacobiansAreConsistent) {
   std::mt19937 rng(1);

@@ -138,6 +138,43 @@ TEST(VioEstimator, StaticStartInitializesFromTheStillImu) {
   EXPECT_LT(std::acos(std::min(1.0, up_est.dot(up_true))), /*max_tilt_error_rad=*/0.01);
 }
 
+TEST(VioEstimator, MarginalizationWaitsForTheFrameAfterTheKeyframe) {
+  // The keyframe that fills the window leaves max_keyframes + 1 keyframes behind it; the next
+  // frame marginalizes the oldest first, so the window never holds more, and holds that many
+  // only right after a keyframe.
+  SceneOptions scene_options;
+  scene_options.duration_s = 12.0;
+  const testing::Scene scene = MakeScene(scene_options);
+  VioOptions options;
+  options.max_keyframes = 8;  // the fewest the dynamic start's 8 frames allow
+  auto estimator = VioEstimator::Create(scene.rig, options);
+  ASSERT_TRUE(estimator.ok());
+  VioEstimator& vio = estimator.value();
+  size_t next_imu = 0;
+  int full_windows = 0;
+  bool previous_was_full = false;
+  for (const testing::SceneFrame& frame : scene.frames) {
+    while (next_imu < scene.imu.size() && scene.imu[next_imu].t_ns <= frame.observations.t_ns) {
+      ASSERT_TRUE(vio.AddImu(scene.imu[next_imu++]).ok());
+    }
+    const auto result = vio.AddFrame(frame.observations);
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    const int keyframes = vio.window().NumKeyframes();
+    ASSERT_LE(keyframes, options.max_keyframes + 1);
+    const bool full = keyframes == options.max_keyframes + 1;
+    if (full) {
+      EXPECT_TRUE(result->is_keyframe) << "t_ns " << frame.observations.t_ns;
+      ++full_windows;
+    } else if (previous_was_full && result->status == VioStatus::kTracking) {
+      EXPECT_EQ(keyframes, options.max_keyframes) << "t_ns " << frame.observations.t_ns;
+    }
+    previous_was_full = full;
+  }
+  EXPECT_EQ(vio.num_resets(), 0);
+  // 12 s at >= 2 keyframes per second fill an 8-keyframe window many times.
+  EXPECT_GT(full_windows, 10);
+}
+
 TEST(VioEstimator, RejectsMalformedInputWithAMessage) {
   SceneOptions scene_options;
   scene_options.duration_s = 1.0;

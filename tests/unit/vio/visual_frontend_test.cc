@@ -118,6 +118,25 @@ TEST_F(VisualFrontendTest, TracksAndStereoMatchesLandWhereThePlaneSendsThem) {
     ++tracked;
   }
   EXPECT_GT(tracked, 0.8 * frame0->cameras[0].size());
+
+  // Frame 1's stereo search starts at frame 0's disparity for every track matched there; the
+  // seeds are a pixel or so off (the plane came 2 cm closer along x, the view turned), so few
+  // fall back to the depth prior, and the matches land where the plane sends them.
+  std::unordered_map<uint64_t, Eigen::Vector2d> uv1;
+  for (const FeatureObservation& o : frame1->cameras[0]) uv1[o.track_id] = o.uv_px;
+  int expected_seeded = 0;
+  for (const FeatureObservation& o : frame0->cameras[1]) expected_seeded += uv1.count(o.track_id);
+  EXPECT_EQ(f.stats().num_stereo_seeded, expected_seeded);
+  EXPECT_GT(expected_seeded, 0.7 * frame1->cameras[0].size());
+  EXPECT_LT(f.stats().num_stereo_seed_fallbacks, 0.05 * expected_seeded);
+  EXPECT_GT(frame1->cameras[1].size(), 0.8 * frame1->cameras[0].size());
+  for (const FeatureObservation& o : frame1->cameras[1]) {
+    Eigen::Vector2d expected;
+    ASSERT_TRUE(ft::TransferPixel(plane_, rig_.cameras[0].camera, T_W_I1 * rig_.cameras[0].T_I_C,
+                                  uv1[o.track_id], rig_.cameras[1].camera,
+                                  T_W_I1 * rig_.cameras[1].T_I_C, &expected));
+    EXPECT_LT((o.uv_px - expected).norm(), max_error_px);
+  }
 }
 
 TEST_F(VisualFrontendTest, RejectsMissingImagesAndTimeGoingBackwards) {
