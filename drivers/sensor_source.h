@@ -82,6 +82,16 @@ struct StreamStatus {
   std::string last_error;  // the most recent failure, for the operator ("" if none)
 };
 
+// A stream whose health differs from what the sink was last told.
+struct HealthChange {
+  std::string stream;
+  StreamHealth health = StreamHealth::kStopped;
+};
+// The changes of `streams` since `notified` (one entry per stream, as last told to the sink),
+// which is updated; sources call it under their lock and tell the sink outside it.
+std::vector<HealthChange> TakeHealthChanges(const std::vector<StreamStatus>& streams,
+                                            std::vector<StreamHealth>* notified);
+
 class SensorSink {
  public:
   virtual ~SensorSink() = default;

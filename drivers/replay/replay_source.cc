@@ -28,7 +28,10 @@ core::Status ReplayOptions::Validate() const {
 
 ReplaySource::ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions options,
                            ReplayClock* clock)
-    : data_(std::move(data)), options_(options), clock_(clock != nullptr ? clock : &monotonic_) {
+    : data_(std::move(data)),
+      options_(options),
+      clock_(clock != nullptr ? clock : &monotonic_),
+      schedule_(options.rate, options.restamp_to_host) {
   LONGMAP_CHECK(data_ != nullptr, "ReplaySource needs data");
   const core::Status valid = options_.Validate();
   LONGMAP_CHECK(valid.ok(), valid.ToString());
@@ -87,32 +90,18 @@ bool ReplaySource::WaitUntilFinished(core::TimeNs timeout_ns) const {
 }
 
 std::optional<core::TimeNs> ReplaySource::RecordingTimeNs(core::TimeNs stamp_ns) const {
-  if (!options_.restamp_to_host) return stamp_ns;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!anchored_) return std::nullopt;
-  const core::TimeNs dt_ns = stamp_ns - host0_ns_;
-  if (options_.rate <= 0.0 || options_.rate == 1.0) return t0_ns_ + dt_ns;
-  return t0_ns_ + static_cast<core::TimeNs>(std::llround(static_cast<double>(dt_ns) * options_.rate));
+  return schedule_.SourceTimeNs(stamp_ns);
 }
 
 std::optional<core::TimeNs> ReplaySource::StampNs(core::TimeNs recording_ns) const {
-  if (!options_.restamp_to_host) return recording_ns;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!anchored_) return std::nullopt;
-  return Deadline(recording_ns);
+  return schedule_.StampNs(recording_ns);
 }
 
 ReplayTiming ReplaySource::timing() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return timing_;
-}
-
-// host0 + (t - t0) / R; R = 0 maps without scaling (stamps only, nobody sleeps on it).
-core::TimeNs ReplaySource::Deadline(core::TimeNs t_ns) const {
-  const core::TimeNs dt_ns = t_ns - t0_ns_;
-  if (options_.rate <= 0.0 || options_.rate == 1.0) return host0_ns_ + dt_ns;
-  return host0_ns_ +
-         static_cast<core::TimeNs>(std::llround(static_cast<double>(dt_ns) / options_.rate));
 }
 
 void ReplaySource::PrefetchLoop() {
@@ -188,15 +177,6 @@ ReplaySource::Pick ReplaySource::ChooseNext(size_t* camera) {
   return pick;
 }
 
-bool ReplaySource::SleepUntil(core::TimeNs deadline_ns) {
-  while (!stop_.load(std::memory_order_acquire)) {
-    const core::TimeNs now_ns = clock_->NowNs();
-    if (now_ns >= deadline_ns) return true;
-    clock_->SleepUntilNs(std::min(deadline_ns, now_ns + options_.max_sleep_slice_ns));
-  }
-  return false;
-}
-
 void ReplaySource::PublishLoop() {
   const std::vector<sensors::ImuSample>& imu = data_->imu();
   const bool paced = options_.rate > 0.0;
@@ -216,16 +196,12 @@ void ReplaySource::PublishLoop() {
       }
       if (pick == Pick::kNone) break;
       t_ns = pick == Pick::kImu ? imu[next_imu_].t_ns : loaded_[camera].front().image->t_ns;
-      if (!anchored_) {
-        anchored_ = true;
-        t0_ns_ = t_ns;
-        host0_ns_ = clock_->NowNs();
-      }
-      deadline_ns = Deadline(t_ns);
+      if (!schedule_.anchored()) schedule_.Anchor(t_ns, clock_->NowNs());
+      deadline_ns = schedule_.Deadline(t_ns);
     }
     NotifyHealthChanges();
     if (paced) {
-      if (!SleepUntil(deadline_ns)) return;
+      if (!SleepUntilOrStopped(clock_, deadline_ns, options_.max_sleep_slice_ns, stop_)) return;
       const core::TimeNs lateness_ns = std::max<core::TimeNs>(0, clock_->NowNs() - deadline_ns);
       std::lock_guard<std::mutex> lock(mutex_);
       ++timing_.paced;
@@ -287,17 +263,12 @@ void ReplaySource::Deliver(size_t camera, size_t index, core::TimeNs t_ns, const
 }
 
 void ReplaySource::NotifyHealthChanges() {
-  std::vector<std::pair<std::string, StreamHealth>> changes;
+  std::vector<HealthChange> changes;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    for (size_t s = 0; s < streams_.size(); ++s) {
-      if (streams_[s].health != notified_health_[s]) {
-        notified_health_[s] = streams_[s].health;
-        changes.emplace_back(streams_[s].name, streams_[s].health);
-      }
-    }
+    changes = TakeHealthChanges(streams_, &notified_health_);
   }
-  for (const auto& [name, health] : changes) sink_->OnHealthChange(name, health);
+  for (const HealthChange& change : changes) sink_->OnHealthChange(change.stream, change.health);
 }
 
 void ReplaySource::SetAllHealth(StreamHealth health) {

@@ -32,6 +32,7 @@
 #include <thread>
 #include <vector>
 
+#include "drivers/replay/playback_schedule.h"
 #include "drivers/replay/replay_clock.h"
 #include "drivers/replay/replay_data.h"
 #include "drivers/sensor_source.h"
@@ -100,8 +101,6 @@ class ReplaySource final : public SensorSource {
   void PublishLoop();
   // Under mutex_: drops unusable heads, then chooses the earliest item.
   Pick ChooseNext(size_t* camera);
-  bool SleepUntil(core::TimeNs deadline_ns);  // false if stopped
-  core::TimeNs Deadline(core::TimeNs t_ns) const;
   void Deliver(const sensors::ImuSample& sample, core::TimeNs stamp_ns);
   void Deliver(size_t camera, size_t index, core::TimeNs t_ns, const cv::Mat& gray,
                core::TimeNs stamp_ns);
@@ -128,9 +127,7 @@ class ReplaySource final : public SensorSource {
   std::vector<size_t> next_deliver_;        // per camera
   std::vector<core::TimeNs> last_t_ns_;     // per camera, recording time of the last delivery
   size_t next_imu_ = 0;
-  bool anchored_ = false;
-  core::TimeNs t0_ns_ = 0;
-  core::TimeNs host0_ns_ = 0;
+  PlaybackSchedule schedule_;  // anchored by the first publication
   std::vector<StreamStatus> streams_;  // cameras, then the IMU
   std::vector<StreamHealth> notified_health_;  // as last told to the sink
   ReplayTiming timing_;

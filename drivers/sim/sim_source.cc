@@ -36,7 +36,8 @@ SimSource::SimSource(std::unique_ptr<SimFrames> frames, SimSourceOptions options
                      replay::ReplayClock* clock)
     : frames_(std::move(frames)),
       options_(options),
-      clock_(clock != nullptr ? clock : &monotonic_) {
+      clock_(clock != nullptr ? clock : &monotonic_),
+      schedule_(options.rate, options.restamp_to_host) {
   LONGMAP_CHECK(frames_ != nullptr, "SimSource needs frames");
   const core::Status valid = options_.Validate();
   LONGMAP_CHECK(valid.ok(), valid.ToString());
@@ -89,20 +90,13 @@ bool SimSource::WaitUntilFinished(core::TimeNs timeout_ns) const {
 }
 
 std::optional<core::TimeNs> SimSource::SessionTimeNs(core::TimeNs stamp_ns) const {
-  if (!options_.restamp_to_host) return stamp_ns;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!anchored_) return std::nullopt;
-  const core::TimeNs dt_ns = stamp_ns - host0_ns_;
-  if (options_.rate <= 0.0 || options_.rate == 1.0) return t0_ns_ + dt_ns;
-  return t0_ns_ +
-         static_cast<core::TimeNs>(std::llround(static_cast<double>(dt_ns) * options_.rate));
+  return schedule_.SourceTimeNs(stamp_ns);
 }
 
 std::optional<core::TimeNs> SimSource::StampNs(core::TimeNs session_ns) const {
-  if (!options_.restamp_to_host) return session_ns;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!anchored_) return std::nullopt;
-  return Deadline(session_ns);
+  return schedule_.StampNs(session_ns);
 }
 
 SimTiming SimSource::timing() const {
@@ -110,18 +104,10 @@ SimTiming SimSource::timing() const {
   return timing_;
 }
 
-// host0 + (t - t0) / R; R = 0 maps without scaling (stamps only, nobody sleeps on it).
-core::TimeNs SimSource::Deadline(core::TimeNs t_ns) const {
-  const core::TimeNs dt_ns = t_ns - t0_ns_;
-  if (options_.rate <= 0.0 || options_.rate == 1.0) return host0_ns_ + dt_ns;
-  return host0_ns_ +
-         static_cast<core::TimeNs>(std::llround(static_cast<double>(dt_ns) / options_.rate));
-}
-
 bool SimSource::ShouldSkip(size_t index) const {
-  if (options_.rate <= 0.0 || !anchored_) return false;
+  if (options_.rate <= 0.0 || !schedule_.anchored()) return false;
   if (index < next_frame_) return true;  // the publisher has dropped it already
-  const core::TimeNs deadline_ns = Deadline(frames_->frame_times()[index]);
+  const core::TimeNs deadline_ns = schedule_.Deadline(frames_->frame_times()[index]);
   const core::TimeNs now_ns = clock_->NowNs();
   if (now_ns > deadline_ns) return true;
   if (!options_.predict_render_time || recent_render_ns_.empty()) return false;
@@ -173,15 +159,6 @@ void SimSource::RenderLoop() {
   changed_.notify_all();
 }
 
-bool SimSource::SleepUntil(core::TimeNs deadline_ns) {
-  while (!stop_.load(std::memory_order_acquire)) {
-    const core::TimeNs now_ns = clock_->NowNs();
-    if (now_ns >= deadline_ns) return true;
-    clock_->SleepUntilNs(std::min(deadline_ns, now_ns + options_.max_sleep_slice_ns));
-  }
-  return false;
-}
-
 void SimSource::RecordLateness(core::TimeNs deadline_ns, bool imu) {
   const core::TimeNs lateness_ns = std::max<core::TimeNs>(0, clock_->NowNs() - deadline_ns);
   std::lock_guard<std::mutex> lock(mutex_);
@@ -208,10 +185,9 @@ void SimSource::PublishLoop() {
     });
     if (stop_.load(std::memory_order_acquire)) return;
     constexpr core::TimeNs kNever = std::numeric_limits<core::TimeNs>::max();
-    t0_ns_ =
-        std::min(imu.empty() ? kNever : imu.front().t_ns, times.empty() ? kNever : times.front());
-    host0_ns_ = clock_->NowNs();
-    anchored_ = true;
+    schedule_.Anchor(
+        std::min(imu.empty() ? kNever : imu.front().t_ns, times.empty() ? kNever : times.front()),
+        clock_->NowNs());
   }
   size_t next_imu = 0;
   while (!stop_.load(std::memory_order_acquire)) {
@@ -226,8 +202,12 @@ void SimSource::PublishLoop() {
     // At equal times the IMU goes first.
     const bool is_imu = has_imu && (!has_frame || imu[next_imu].t_ns <= times[frame]);
     const core::TimeNs t_ns = is_imu ? imu[next_imu].t_ns : times[frame];
-    const core::TimeNs deadline_ns = Deadline(t_ns);
-    if (paced && !SleepUntil(deadline_ns)) return;
+    // The schedule is anchored once, above, before this thread reads it without the lock.
+    const core::TimeNs deadline_ns = schedule_.Deadline(t_ns);
+    if (paced &&
+        !replay::SleepUntilOrStopped(clock_, deadline_ns, options_.max_sleep_slice_ns, stop_)) {
+      return;
+    }
     const core::TimeNs stamp_ns = options_.restamp_to_host ? deadline_ns : t_ns;
     if (is_imu) {
       if (paced) RecordLateness(deadline_ns, /*imu=*/true);
@@ -321,17 +301,12 @@ void SimSource::DeliverFrame(const Rendered& rendered, core::TimeNs stamp_ns) {
 }
 
 void SimSource::NotifyHealthChanges() {
-  std::vector<std::pair<std::string, StreamHealth>> changes;
+  std::vector<HealthChange> changes;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    for (size_t s = 0; s < streams_.size(); ++s) {
-      if (streams_[s].health != notified_health_[s]) {
-        notified_health_[s] = streams_[s].health;
-        changes.emplace_back(streams_[s].name, streams_[s].health);
-      }
-    }
+    changes = TakeHealthChanges(streams_, &notified_health_);
   }
-  for (const auto& [name, health] : changes) sink_->OnHealthChange(name, health);
+  for (const HealthChange& change : changes) sink_->OnHealthChange(change.stream, change.health);
 }
 
 void SimSource::SetAllHealth(StreamHealth health) {

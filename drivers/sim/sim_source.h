@@ -40,6 +40,7 @@
 #include <thread>
 #include <vector>
 
+#include "drivers/replay/playback_schedule.h"
 #include "drivers/replay/replay_clock.h"
 #include "drivers/sensor_source.h"
 #include "drivers/sim/sim_frames.h"
@@ -114,8 +115,6 @@ class SimSource final : public SensorSource {
   void PublishLoop();
   // Under mutex_: true if the renderer should not start frame `index` (passed or hopeless).
   bool ShouldSkip(size_t index) const;
-  bool SleepUntil(core::TimeNs deadline_ns);  // false if stopped
-  core::TimeNs Deadline(core::TimeNs t_ns) const;
   void RecordLateness(core::TimeNs deadline_ns, bool imu);
   void DeliverImu(const sensors::ImuSample& sample, core::TimeNs stamp_ns);
   void DeliverFrame(const Rendered& rendered, core::TimeNs stamp_ns);
@@ -144,9 +143,7 @@ class SimSource final : public SensorSource {
   size_t next_frame_ = 0;  // the next frame the publisher is due to deliver or drop
   std::vector<core::TimeNs> recent_render_ns_;  // on clock_, the last few, for the prediction
   double render_real_s_sum_ = 0.0;
-  bool anchored_ = false;
-  core::TimeNs t0_ns_ = 0;
-  core::TimeNs host0_ns_ = 0;
+  replay::PlaybackSchedule schedule_;  // anchored once the first frame is rendered
   bool last_frame_dropped_ = false;
   std::vector<StreamStatus> streams_;          // cameras, then the IMU
   std::vector<StreamHealth> notified_health_;  // as last told to the sink

@@ -16,7 +16,8 @@ longmap_add_test(drivers_usb_imu_test
 # and config/sensors/. rosbag_fixture.cc writes bags through the ROS1 message headers, which only
 # build as C++17 (drivers/replay/rosbag_reader.h).
 longmap_add_test(drivers_replay_test
-  replay_source_test.cc rosbag_replay_test.cc dataset_recorder_test.cc source_config_test.cc
+  playback_schedule_test.cc replay_source_test.cc rosbag_replay_test.cc dataset_recorder_test.cc
+  source_config_test.cc
   sensor_config_test.cc replay_test_data.cc rosbag_fixture.cc
   LIBS longmap::drivers_record longmap_rosbag_storage)
 set_source_files_properties(rosbag_fixture.cc PROPERTIES COMPILE_OPTIONS "-std=gnu++17")
