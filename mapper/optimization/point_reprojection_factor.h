@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "shared/core/se3.h"
+#include "shared/map/vertex.h"
 #include "shared/sensors/camera.h"
 
 namespace longmap::mapper {
@@ -48,13 +49,16 @@ struct ObservingCamera {
 bool ProjectFromImu(const ObservingCamera& camera, const Eigen::Vector3d& p_I, Eigen::Vector2d* uv,
                     Eigen::Matrix<double, 2, 3>* J_uv_p_I = nullptr);
 
-// What both factors share: the camera, the observed pixel z and its sigma, and the whitened
-// residual e = (pi(p_C) - z) / sigma_px of the point in the IMU frame with d e / d p_I.
+// What both factors share: the camera, the observed keypoint (its pixel z and sigma, read from the
+// map rather than copied: 16 bytes less per factor, 117 MB at 7.3M observations) and the whitened
+// residual e = (pi(p_C) - z) / sigma_px of the point in the IMU frame with d e / d p_I. The
+// keypoint must outlive the factor and not move (no keypoint is added or erased while a problem
+// is alive; unlinking an outlier only resets its landmark id).
 template <int... kBlockSizes>
 class WhitenedReprojection : public ceres::SizedCostFunction<2, kBlockSizes...> {
  protected:
-  WhitenedReprojection(const ObservingCamera* camera, const Eigen::Vector2d& uv_px, double sigma_px)
-      : camera_(camera), uv_px_(uv_px), inverse_sigma_(1.0 / sigma_px) {}
+  WhitenedReprojection(const ObservingCamera* camera, const map::Keypoint* keypoint)
+      : camera_(camera), keypoint_(keypoint) {}
 
   // Writes e to residuals and, if J_e_p_I is not null, d e / d p_I. False when p_I does not
   // project (ProjectFromImu).
@@ -62,22 +66,21 @@ class WhitenedReprojection : public ceres::SizedCostFunction<2, kBlockSizes...> 
                 Eigen::Matrix<double, 2, 3>* J_e_p_I) const {
     Eigen::Vector2d uv;
     if (!ProjectFromImu(*camera_, p_I, &uv, J_e_p_I)) return false;
-    Eigen::Map<Eigen::Vector2d>{residuals} = inverse_sigma_ * (uv - uv_px_);
-    if (J_e_p_I != nullptr) *J_e_p_I *= inverse_sigma_;
+    const double inverse_sigma = 1.0 / keypoint_->uncertainty_px;
+    Eigen::Map<Eigen::Vector2d>{residuals} = inverse_sigma * (uv - keypoint_->uv_px);
+    if (J_e_p_I != nullptr) *J_e_p_I *= inverse_sigma;
     return true;
   }
 
  private:
   const ObservingCamera* camera_;
-  Eigen::Vector2d uv_px_;
-  double inverse_sigma_;
+  const map::Keypoint* keypoint_;
 };
 
 class PointReprojectionFactor final : public WhitenedReprojection<7, 3> {
  public:
-  PointReprojectionFactor(const ObservingCamera* camera, const Eigen::Vector2d& uv_px,
-                          double sigma_px)
-      : WhitenedReprojection(camera, uv_px, sigma_px) {}
+  PointReprojectionFactor(const ObservingCamera* camera, const map::Keypoint* keypoint)
+      : WhitenedReprojection(camera, keypoint) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -85,9 +88,8 @@ class PointReprojectionFactor final : public WhitenedReprojection<7, 3> {
 
 class CrossMissionReprojectionFactor final : public WhitenedReprojection<7, 7, 7, 3> {
  public:
-  CrossMissionReprojectionFactor(const ObservingCamera* camera, const Eigen::Vector2d& uv_px,
-                                 double sigma_px)
-      : WhitenedReprojection(camera, uv_px, sigma_px) {}
+  CrossMissionReprojectionFactor(const ObservingCamera* camera, const map::Keypoint* keypoint)
+      : WhitenedReprojection(camera, keypoint) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;

@@ -282,6 +282,9 @@ core::Expected<SyntheticViMap> BuildSyntheticViMap(const SyntheticViMapOptions& 
     l.mission_id = mission_ids[first_mission[i]];
     const Eigen::Vector3d p_M = T_G_M[first_mission[i]].Inverse() * points[i];
     l.p_M = p_M + options.landmark_noise_m * gauss3();
+    // Room for the backlinks AddVertex appends (move keeps the capacity): ~17 observers would
+    // otherwise grow to room for 32.
+    l.observations.reserve(static_cast<size_t>(observers[i]));
     if (options.keep_truth) result.true_p_M[l.id] = p_M;
     if (options.descriptors) {
       for (int w = 0; w < map::kDescriptorBytes / 8; ++w) {
@@ -356,7 +359,16 @@ core::Expected<SyntheticViMap> BuildSyntheticViMap(const SyntheticViMapOptions& 
     v.gyro_bias = options.zero_biases ? Eigen::Vector3d::Zero() : truth.gyro_bias;
     v.accel_bias = options.zero_biases ? Eigen::Vector3d::Zero() : truth.accel_bias;
     map::VisualFrame frame;
-    frame.keypoints.reserve(pending[f].size());
+    // Exact capacities: push_back's doubling would leave each frame's vectors ~30% empty on
+    // average (350 descriptors grow to room for 512), ~250 MB of slack at the paper's scale that
+    // a map read from disk would not have.
+    const size_t kept = static_cast<size_t>(std::count_if(
+        pending[f].begin(), pending[f].end(),
+        [&](const PendingObservation& o) { return landmark_ids[o.landmark].valid(); }));
+    frame.keypoints.reserve(kept);
+    frame.descriptors.reserve(kept * map::kDescriptorBytes);
+    frame.track_ids.reserve(kept);
+    frame.landmark_ids.reserve(kept);
     static const std::array<uint8_t, map::kDescriptorBytes> kZeros{};
     for (const PendingObservation& o : pending[f]) {
       if (!landmark_ids[o.landmark].valid()) continue;

@@ -380,16 +380,15 @@ RoundProblem BuildRound(const VisualInertialOptions& options, BatchState* state,
       const ObservingCamera* camera = &state->missions[v.mission].cameras[o.camera];
       add_pose(o.vertex);
       if (l.mission == v.mission) {
-        problem.AddResidualBlock(
-            &round.same_mission_factors.emplace_back(camera, kp.uv_px, kp.uncertainty_px),
-            round.loss.get(), v.pose.data(), l.p_M.data());
+        problem.AddResidualBlock(&round.same_mission_factors.emplace_back(camera, &kp),
+                                 round.loss.get(), v.pose.data(), l.p_M.data());
       } else {
         add_base_frame(v.mission);
         add_base_frame(l.mission);
-        problem.AddResidualBlock(
-            &round.cross_mission_factors.emplace_back(camera, kp.uv_px, kp.uncertainty_px),
-            round.loss.get(), v.pose.data(), state->missions[v.mission].T_G_M.data(),
-            state->missions[l.mission].T_G_M.data(), l.p_M.data());
+        problem.AddResidualBlock(&round.cross_mission_factors.emplace_back(camera, &kp),
+                                 round.loss.get(), v.pose.data(),
+                                 state->missions[v.mission].T_G_M.data(),
+                                 state->missions[l.mission].T_G_M.data(), l.p_M.data());
         ++round.cross_mission_terms;
       }
       ++round.reprojection_terms;

@@ -66,11 +66,29 @@ void DescriptorProjection::Project(const Descriptor& d, float* out) const {
   }
 }
 
+void DescriptorProjection::ProjectMany(std::span<const Descriptor> descriptors, float* out) const {
+  // 128 descriptors: their 8 kB of bytes and 5 kB of outputs (10-D) stay in L1 with the slice.
+  constexpr size_t kChunk = 128;
+  const size_t dim = static_cast<size_t>(dimension());
+  std::fill(out, out + descriptors.size() * dim, 0.0f);
+  for (size_t first = 0; first < descriptors.size(); first += kChunk) {
+    const size_t last = std::min(descriptors.size(), first + kChunk);
+    // The same additions, in the same byte order, as Project(): bit-identical results.
+    for (int byte = 0; byte < kDescriptorBytes; ++byte) {
+      const float* slice = &byte_table_[static_cast<size_t>(byte) * 256 * dim];
+      for (size_t i = first; i < last; ++i) {
+        const float* entry = slice + static_cast<size_t>(descriptors[i].bytes[byte]) * dim;
+        float* o = out + i * dim;
+        for (size_t r = 0; r < dim; ++r) o[r] += entry[r];
+      }
+    }
+  }
+}
+
 void DescriptorProjection::ProjectAll(std::span<const Descriptor> descriptors,
                                       std::vector<float>* out) const {
-  const size_t dim = static_cast<size_t>(dimension());
-  out->resize(descriptors.size() * dim);
-  for (size_t i = 0; i < descriptors.size(); ++i) Project(descriptors[i], out->data() + i * dim);
+  out->resize(descriptors.size() * static_cast<size_t>(dimension()));
+  ProjectMany(descriptors, out->data());
 }
 
 core::Expected<DescriptorProjection> DescriptorProjection::Train(

@@ -68,7 +68,11 @@ class DescriptorProjection {
 
   // out = P * bits(d), dimension() floats.
   void Project(const Descriptor& d, float* out) const;
-  // Row j of *out = P * bits(descriptors[j]); n x dimension(), row-major.
+  // Row j of out = P * bits(descriptors[j]); n x dimension() floats, row-major. Bit-identical to
+  // Project() on each, but byte-major over chunks of descriptors: one byte's 256-entry slice of
+  // the 640 kB table (10 kB at 10-D) serves the whole chunk from L1, where per-descriptor
+  // projection takes 64 cache misses scattered over the table.
+  void ProjectMany(std::span<const Descriptor> descriptors, float* out) const;
   void ProjectAll(std::span<const Descriptor> descriptors, std::vector<float>* out) const;
 
   // File format (binary_io.h container, magic "LMPROJ", version 1): int32 rows, int32 cols (512),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <functional>
 
 #include "shared/loc/binary_io.h"
 
@@ -150,81 +151,60 @@ uint32_t InvertedMultiIndex::CellOf(const float* projected) const {
 }
 
 void InvertedMultiIndex::CollectCandidates(const float* projected,
-                                           const MultiIndexQueryOptions& options,
-                                           MultiIndexScratch* s) const {
+                                           const MultiIndexQueryOptions& options, MultiIndexScratch* s,
+                                           std::vector<uint32_t>* ranges) const {
   const int k_words = num_words();
   const int l = std::min(options.words_per_half, k_words);
   for (int half = 0; half < 2; ++half) {
-    auto& d = s->word_distances[half];
-    auto& order = s->word_order[half];
-    d.resize(static_cast<size_t>(k_words));
-    codebooks_[half].SquaredDistances(projected + (half == 0 ? 0 : half_dimension_[0]), d.data());
-    // The l nearest words with a bounded max-heap of packed (distance bits, word): one compare per
-    // word once the heap is full, against ~k log l for a partial sort with a comparator.
-    auto& heap = s->word_heap;
-    heap.clear();
-    for (int w = 0; w < k_words; ++w) {
-      const uint64_t key = (static_cast<uint64_t>(std::bit_cast<uint32_t>(d[w])) << 32) | static_cast<uint32_t>(w);
-      if (static_cast<int>(heap.size()) < l) {
-        heap.push_back(key);
-        std::push_heap(heap.begin(), heap.end());
-      } else if (key < heap.front()) {
-        std::pop_heap(heap.begin(), heap.end());
-        heap.back() = key;
-        std::push_heap(heap.begin(), heap.end());
-      }
-    }
-    std::sort_heap(heap.begin(), heap.end());
-    order.resize(static_cast<size_t>(l));
-    for (int i = 0; i < l; ++i) order[i] = static_cast<int>(heap[i] & 0xFFFFFFFFu);
+    s->word_distances[half].resize(static_cast<size_t>(l));
+    s->word_order[half].resize(static_cast<size_t>(l));
+    codebooks_[half].NearestWords(projected + (half == 0 ? 0 : half_dimension_[0]), l, s->word_order[half].data(),
+                                  s->word_distances[half].data());
   }
-  const auto& d1 = s->word_distances[0];
+  const auto& d1 = s->word_distances[0];  // by rank
   const auto& d2 = s->word_distances[1];
   const auto& o1 = s->word_order[0];
   const auto& o2 = s->word_order[1];
-  // Phase 1: the max_cells cheapest non-empty cells among the l x l pairs of nearest words,
-  // cheapest first: exactly the first max_cells non-empty cells of the multi-sequence order
-  // (which pops cells in increasing d1(i) + d2(j), ties by rank, as the packed keys sort here).
-  // Costing all l^2 pairs and selecting beats the priority queue: l^2 = 256 adds and bit tests
-  // (the K^2-bit occupancy map, 125 kB for K = 1000, is cache-resident) against a heap pop and
-  // up to two pushes per visited cell, and most visited cells are empty.
+  // The non-empty cells among the l x l pairs of nearest words, visited cheapest first: exactly
+  // the multi-sequence order (increasing d1(i) + d2(j), ties by rank, as the packed keys sort).
+  // Costing all l^2 pairs beats the priority queue: l^2 = 64 adds and bit tests (the K^2-bit
+  // occupancy map, 125 kB for K = 1000, is cache-resident) against a heap pop and up to two
+  // pushes per visited cell, and most visited cells are empty. The offsets of the non-empty
+  // cells are prefetched as they are found, so their cache misses overlap; a min-heap then
+  // yields cells in order only until the budget is met (typically a fraction of them), instead
+  // of sorting all.
   auto& keys = s->heap;
   keys.clear();
   for (int i = 0; i < l; ++i) {
     const uint32_t row = static_cast<uint32_t>(o1[i]) * static_cast<uint32_t>(k_words);
-    const float cost_i = d1[o1[i]];
+    const float cost_i = d1[i];
     for (int j = 0; j < l; ++j) {
       const uint32_t cell = row + static_cast<uint32_t>(o2[j]);
-      if ((occupied_[cell >> 6] >> (cell & 63)) & 1u) keys.push_back(PackCell(cost_i + d2[o2[j]], i, j));
+      if ((occupied_[cell >> 6] >> (cell & 63)) & 1u) {
+        keys.push_back(PackCell(cost_i + d2[j], i, j));
+        __builtin_prefetch(&cell_offsets_[cell]);
+      }
     }
   }
-  const size_t num_cells = std::min(keys.size(), static_cast<size_t>(options.max_cells));
-  if (num_cells < keys.size()) std::nth_element(keys.begin(), keys.begin() + num_cells, keys.end());
-  std::sort(keys.begin(), keys.begin() + num_cells);
-  s->cells.clear();
-  for (size_t c = 0; c < num_cells; ++c) {
-    const int i = static_cast<int>((keys[c] >> 16) & 0xFFFF);
-    const int j = static_cast<int>(keys[c] & 0xFFFF);
-    const uint32_t cell = static_cast<uint32_t>(o1[i]) * static_cast<uint32_t>(k_words) + static_cast<uint32_t>(o2[j]);
-    s->cells.push_back(cell);
-    __builtin_prefetch(&cell_offsets_[cell]);
-  }
-  // Phase 2: their entry ranges, up to the candidate budget. The offsets were prefetched above,
-  // so the cache misses overlap instead of queueing one behind the other.
-  s->candidates.clear();  // flattened [begin, end) ranges of entries
+  std::make_heap(keys.begin(), keys.end(), std::greater<>());
+  ranges->clear();  // flattened [begin, end) ranges of entries
   size_t num_candidates = 0;
-  for (uint32_t cell : s->cells) {
+  for (int visited = 0; !keys.empty() && visited < options.max_cells &&
+                        num_candidates < static_cast<size_t>(options.max_candidates);
+       ++visited) {
+    std::pop_heap(keys.begin(), keys.end(), std::greater<>());
+    const int i = static_cast<int>((keys.back() >> 16) & 0xFFFF);
+    const int j = static_cast<int>(keys.back() & 0xFFFF);
+    keys.pop_back();
+    const uint32_t cell = static_cast<uint32_t>(o1[i]) * static_cast<uint32_t>(k_words) + static_cast<uint32_t>(o2[j]);
     const uint32_t begin = cell_offsets_[cell];
     const uint32_t end = cell_offsets_[cell + 1];
-    s->candidates.push_back(begin);
-    s->candidates.push_back(end);
+    ranges->push_back(begin);
+    ranges->push_back(end);
     num_candidates += end - begin;
-    if (num_candidates >= static_cast<size_t>(options.max_candidates)) break;
   }
-  for (size_t r = 0; r < s->candidates.size(); r += 2) {
-    for (uint32_t e = s->candidates[r]; e < s->candidates[r + 1]; e += 1) {
-      __builtin_prefetch(&descriptors_[e]);
-    }
+  for (size_t r = 0; r < ranges->size(); r += 2) {
+    for (uint32_t e = (*ranges)[r]; e < (*ranges)[r + 1]; ++e) __builtin_prefetch(&descriptors_[e]);
   }
 }
 
@@ -243,10 +223,11 @@ void InvertedMultiIndex::Candidates(const Descriptor& query, const MultiIndexQue
                                     std::vector<uint32_t>* observations) const {
   scratch->projected.resize(static_cast<size_t>(projection_.dimension()));
   projection_.Project(query, scratch->projected.data());
-  CollectCandidates(scratch->projected.data(), options, scratch);
+  const std::vector<uint32_t>& ranges = scratch->candidates[0];
+  CollectCandidates(scratch->projected.data(), options, scratch, &scratch->candidates[0]);
   observations->clear();
-  for (size_t r = 0; r < scratch->candidates.size(); r += 2) {
-    for (uint32_t e = scratch->candidates[r]; e < scratch->candidates[r + 1]; ++e) {
+  for (size_t r = 0; r < ranges.size(); r += 2) {
+    for (uint32_t e = ranges[r]; e < ranges[r + 1]; ++e) {
       observations->push_back(observation_[e]);
     }
   }
@@ -260,14 +241,22 @@ void InvertedMultiIndex::Query(std::span<const Descriptor> queries,
   const int dim = projection_.dimension();
   const size_t k = static_cast<size_t>(options.num_neighbors > 0 ? options.num_neighbors
                                                                  : AutoNumNeighbors(size()));
-  s->projected.resize(static_cast<size_t>(dim));
+  // All projections first: batched, they read the projection table once per query frame.
+  s->projected.resize(queries.size() * static_cast<size_t>(dim));
+  projection_.ProjectMany(queries, s->projected.data());
+  auto projected = [&](size_t q) { return s->projected.data() + q * static_cast<size_t>(dim); };
+  // Software-pipelined by one keypoint: the candidates of q + 1 are collected (and their
+  // descriptors prefetched) before q is ranked, so the ~400 scattered cache lines a keypoint
+  // reads arrive while the previous one is being ranked instead of stalling its own ranking.
+  if (!queries.empty()) CollectCandidates(projected(0), options, s, &s->candidates[0]);
   for (size_t q = 0; q < queries.size(); ++q) {
-    projection_.Project(queries[q], s->projected.data());
-    CollectCandidates(s->projected.data(), options, s);
+    if (q + 1 < queries.size()) CollectCandidates(projected(q + 1), options, s, &s->candidates[(q + 1) & 1]);
+    const float* x = projected(q);
+    const std::vector<uint32_t>& ranges = s->candidates[q & 1];
     s->ranked.clear();
-    for (size_t r = 0; r < s->candidates.size(); r += 2) {
-      const uint32_t begin = s->candidates[r];
-      const uint32_t count = s->candidates[r + 1] - begin;
+    for (size_t r = 0; r < ranges.size(); r += 2) {
+      const uint32_t begin = ranges[r];
+      const uint32_t count = ranges[r + 1] - begin;
       if (options.ranking == CandidateRanking::kHamming) {
         s->hamming.resize(count);
         HammingDistances(queries[q], std::span(descriptors_.data() + begin, count), s->hamming);
@@ -280,7 +269,7 @@ void InvertedMultiIndex::Query(std::span<const Descriptor> queries,
         for (uint32_t c = 0; c < count; ++c) {
           const float* p = projected_.data() + static_cast<size_t>(begin + c) * dim;
           float d = 0.0f;
-          for (int r2 = 0; r2 < dim; ++r2) d += (p[r2] - s->projected[r2]) * (p[r2] - s->projected[r2]);
+          for (int r2 = 0; r2 < dim; ++r2) d += (p[r2] - x[r2]) * (p[r2] - x[r2]);
           s->ranked.emplace_back(std::sqrt(d), begin + c);
         }
       }

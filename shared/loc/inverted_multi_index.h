@@ -67,12 +67,10 @@ struct IndexMatch {
 
 // Reusable buffers so that a query allocates nothing after the first.
 struct MultiIndexScratch {
-  std::vector<float> word_distances[2];
-  std::vector<int> word_order[2];
-  std::vector<uint64_t> word_heap;   // packed (distance, word) while selecting words
-  std::vector<uint64_t> heap;        // packed (cost, i, j) of non-empty cells, see the .cc
-  std::vector<uint32_t> cells;       // non-empty cells to visit, in order
-  std::vector<uint32_t> candidates;  // [begin, end) entry ranges
+  std::vector<float> word_distances[2];  // squared distance of the nearest words, by rank
+  std::vector<int> word_order[2];        // the nearest words per half, nearest first
+  std::vector<uint64_t> heap;           // packed (cost, i, j) of non-empty cells, see the .cc
+  std::vector<uint32_t> candidates[2];  // [begin, end) entry ranges; two: Query pipelines keypoints
   std::vector<uint16_t> hamming;
   std::vector<std::pair<float, uint32_t>> ranked;
   std::vector<float> projected;
@@ -140,8 +138,9 @@ class InvertedMultiIndex {
   static core::Expected<InvertedMultiIndex> Load(const std::string& path);
 
  private:
+  // The entry ranges of the cells to visit, into *ranges; their descriptors are prefetched.
   void CollectCandidates(const float* projected, const MultiIndexQueryOptions& options,
-                         MultiIndexScratch* scratch) const;
+                         MultiIndexScratch* scratch, std::vector<uint32_t>* ranges) const;
   uint32_t CellOf(const float* projected) const;
   void BuildDerived();  // occupancy bitmap and landmark bound, from the stored arrays
 

@@ -1,11 +1,14 @@
 #include "shared/loc/kmeans.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include <Eigen/Core>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "shared/core/check.h"
 
@@ -19,23 +22,198 @@ Codebook::Codebook(int dimension, int num_words, std::vector<float> centers_soa)
                 "codebook size mismatch");
 }
 
-void Codebook::SquaredDistances(const float* x, float* out) const {
-  // Eigen arrays rather than plain loops: g++ -O2 uses the "very cheap" vectorizer cost model,
-  // which leaves these loops scalar (unknown trip count); Eigen emits SIMD packets explicitly.
-  const Eigen::Index k = num_words_;
-  Eigen::Map<Eigen::ArrayXf> result(out, k);
-  result = (Eigen::Map<const Eigen::ArrayXf>(centers_soa_.data(), k) - x[0]).square();
-  for (int r = 1; r < dimension_; ++r) {
-    result += (Eigen::Map<const Eigen::ArrayXf>(centers_soa_.data() + static_cast<size_t>(r) * k, k) - x[r]).square();
+namespace {
+
+// The running selection of NearestWords: words[0, size) sorted by (distance bits, word). The
+// bits of non-negative floats order like the floats, and a NaN sorts last, as a packed key would.
+struct Selection {
+  int* words;
+  float* distances;
+  int count;
+  int size = 0;
+
+  // Words arrive in increasing index, so a tie goes after the equal distances already held.
+  void Offer(float d, int w) {
+    const uint32_t bits = std::bit_cast<uint32_t>(d);
+    if (size == count && bits >= std::bit_cast<uint32_t>(distances[count - 1])) return;
+    int pos = size == count ? count - 1 : size++;
+    while (pos > 0 && std::bit_cast<uint32_t>(distances[pos - 1]) > bits) {
+      words[pos] = words[pos - 1];
+      distances[pos] = distances[pos - 1];
+      --pos;
+    }
+    words[pos] = w;
+    distances[pos] = d;
+  }
+  // Every distance that can still enter is <= this (+inf until full); NaN passes the SIMD test.
+  float Threshold() const {
+    return size == count ? distances[count - 1] : std::numeric_limits<float>::infinity();
+  }
+};
+
+// |x - c_w|^2 in the order every kernel uses.
+[[gnu::always_inline]] inline float ScalarDistance(const float* soa, int k, int dim, const float* x, int w) {
+  float diff = soa[w] - x[0];
+  float s = diff * diff;
+  for (int r = 1; r < dim; ++r) {
+    diff = soa[static_cast<size_t>(r) * k + w] - x[r];
+    s += diff * diff;
+  }
+  return s;
+}
+
+void DistancesScalar(const float* soa, int k, int dim, const float* x, float* out, int first = 0) {
+  for (int w = first; w < k; ++w) out[w] = ScalarDistance(soa, k, dim, x, w);
+}
+
+void NearestScalar(const float* soa, int k, int dim, const float* x, Selection* sel, int first = 0) {
+  for (int w = first; w < k; ++w) sel->Offer(ScalarDistance(soa, k, dim, x, w), w);
+}
+
+#if defined(__x86_64__)
+[[gnu::always_inline]] inline __m128 Block4(const float* soa, int k, int dim, const float* x, int w) {
+  __m128 diff = _mm_sub_ps(_mm_loadu_ps(soa + w), _mm_set1_ps(x[0]));
+  __m128 s = _mm_mul_ps(diff, diff);
+  for (int r = 1; r < dim; ++r) {
+    diff = _mm_sub_ps(_mm_loadu_ps(soa + static_cast<size_t>(r) * k + w), _mm_set1_ps(x[r]));
+    s = _mm_add_ps(s, _mm_mul_ps(diff, diff));
+  }
+  return s;
+}
+
+void DistancesSse2(const float* soa, int k, int dim, const float* x, float* out) {
+  int w = 0;
+  for (; w + 4 <= k; w += 4) _mm_storeu_ps(out + w, Block4(soa, k, dim, x, w));
+  DistancesScalar(soa, k, dim, x, out, w);
+}
+
+void NearestSse2(const float* soa, int k, int dim, const float* x, Selection* sel) {
+  int w = 0;
+  for (; w + 4 <= k; w += 4) {
+    const __m128 d = Block4(soa, k, dim, x, w);
+    // Lanes not greater than the threshold (unordered compares true, so NaN is offered too).
+    int mask = _mm_movemask_ps(_mm_cmpngt_ps(d, _mm_set1_ps(sel->Threshold())));
+    if (mask == 0) continue;
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, d);
+    for (; mask != 0; mask &= mask - 1) {
+      const int lane = __builtin_ctz(static_cast<unsigned>(mask));
+      sel->Offer(lanes[lane], w + lane);
+    }
+  }
+  NearestScalar(soa, k, dim, x, sel, w);
+}
+
+// target("avx2") without "fma": the compiler cannot contract mul + add, so the lanes compute
+// exactly what the scalar and SSE2 kernels do.
+__attribute__((target("avx2"))) inline __m256 Block8(const float* soa, int k, int dim, const float* x, int w) {
+  __m256 diff = _mm256_sub_ps(_mm256_loadu_ps(soa + w), _mm256_set1_ps(x[0]));
+  __m256 s = _mm256_mul_ps(diff, diff);
+  for (int r = 1; r < dim; ++r) {
+    diff = _mm256_sub_ps(_mm256_loadu_ps(soa + static_cast<size_t>(r) * k + w), _mm256_set1_ps(x[r]));
+    s = _mm256_add_ps(s, _mm256_mul_ps(diff, diff));
+  }
+  return s;
+}
+
+__attribute__((target("avx2"))) void DistancesAvx2(const float* soa, int k, int dim, const float* x, float* out) {
+  int w = 0;
+  for (; w + 8 <= k; w += 8) _mm256_storeu_ps(out + w, Block8(soa, k, dim, x, w));
+  DistancesScalar(soa, k, dim, x, out, w);
+}
+
+__attribute__((target("avx2"))) void NearestAvx2(const float* soa, int k, int dim, const float* x, Selection* sel) {
+  int w = 0;
+  for (; w + 8 <= k; w += 8) {
+    const __m256 d = Block8(soa, k, dim, x, w);
+    int mask = _mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_set1_ps(sel->Threshold()), _CMP_NGT_UQ));
+    if (mask == 0) continue;
+    alignas(32) float lanes[8];
+    _mm256_store_ps(lanes, d);
+    for (; mask != 0; mask &= mask - 1) {
+      const int lane = __builtin_ctz(static_cast<unsigned>(mask));
+      sel->Offer(lanes[lane], w + lane);
+    }
+  }
+  NearestScalar(soa, k, dim, x, sel, w);
+}
+#endif
+
+DistanceKernel Resolve(DistanceKernel kernel) {
+  if (kernel != DistanceKernel::kAuto) {
+    LONGMAP_CHECK(DistanceKernelSupported(kernel), "distance kernel not supported on this CPU");
+    return kernel;
+  }
+  // Decided once: the CPU cannot change under a running process.
+  static const DistanceKernel best = DistanceKernelSupported(DistanceKernel::kAvx2)   ? DistanceKernel::kAvx2
+                                     : DistanceKernelSupported(DistanceKernel::kSse2) ? DistanceKernel::kSse2
+                                                                                      : DistanceKernel::kScalar;
+  return best;
+}
+
+}  // namespace
+
+bool DistanceKernelSupported(DistanceKernel kernel) {
+  switch (kernel) {
+    case DistanceKernel::kAuto:
+    case DistanceKernel::kScalar:
+      return true;
+#if defined(__x86_64__)
+    case DistanceKernel::kSse2:
+      return true;
+    case DistanceKernel::kAvx2:
+      // libgcc's answer includes the OS check (XCR0 saves the ymm registers).
+      return __builtin_cpu_supports("avx2");
+#else
+    case DistanceKernel::kSse2:
+    case DistanceKernel::kAvx2:
+      return false;
+#endif
+  }
+  return false;
+}
+
+void Codebook::SquaredDistances(const float* x, float* out, DistanceKernel kernel) const {
+  const float* soa = centers_soa_.data();
+  switch (Resolve(kernel)) {
+#if defined(__x86_64__)
+    case DistanceKernel::kAvx2:
+      DistancesAvx2(soa, num_words_, dimension_, x, out);
+      return;
+    case DistanceKernel::kSse2:
+      DistancesSse2(soa, num_words_, dimension_, x, out);
+      return;
+#endif
+    default:
+      DistancesScalar(soa, num_words_, dimension_, x, out);
+  }
+}
+
+void Codebook::NearestWords(const float* x, int count, int* words, float* squared_distances,
+                            DistanceKernel kernel) const {
+  LONGMAP_CHECK(count >= 1 && count <= num_words_, "NearestWords: count out of range");
+  Selection sel{words, squared_distances, count};
+  const float* soa = centers_soa_.data();
+  switch (Resolve(kernel)) {
+#if defined(__x86_64__)
+    case DistanceKernel::kAvx2:
+      NearestAvx2(soa, num_words_, dimension_, x, &sel);
+      return;
+    case DistanceKernel::kSse2:
+      NearestSse2(soa, num_words_, dimension_, x, &sel);
+      return;
+#endif
+    default:
+      NearestScalar(soa, num_words_, dimension_, x, &sel);
   }
 }
 
 int Codebook::Nearest(const float* x, float* squared_distance) const {
-  float d[kMaxCodebookWords];  // no allocation: this runs once per database descriptor
-  SquaredDistances(x, d);
-  const int best = static_cast<int>(std::min_element(d, d + num_words_) - d);
-  if (squared_distance != nullptr) *squared_distance = d[best];
-  return best;
+  int word = 0;
+  float d = 0.0f;
+  NearestWords(x, 1, &word, &d);
+  if (squared_distance != nullptr) *squared_distance = d;
+  return word;
 }
 
 core::Status KMeansOptions::Validate() const {

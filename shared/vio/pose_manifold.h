@@ -44,11 +44,27 @@ Eigen::Matrix<double, 7, 6> PosePlusJacobian(const double* x);
 Eigen::Matrix<double, 6, 7> PosePlusJacobianPseudoInverse(const double* x);
 
 // Writes J_ambient = J_tangent * P^+(x) into a row-major rows x 7 buffer (Ceres' layout).
+// P^+ = [I 0; 0 2 [w I - Hat(v) | -v]] (the transpose of P's quaternion block, times 4), so
+//   J_ambient = [J_p | 2 J_phi (w I - Hat(v)) | -2 J_phi v]
+// without forming P^+ nor multiplying by its zero blocks (every visual term does this per
+// evaluation).
 template <int Rows>
 void LiftPoseJacobian(const double* x, const Eigen::Matrix<double, Rows, 6>& J_tangent,
                       double* J_ambient) {
-  Eigen::Map<Eigen::Matrix<double, Rows, 7, Eigen::RowMajor>>{J_ambient} =
-      J_tangent * PosePlusJacobianPseudoInverse(x);
+  const double w = x[6];
+  const Eigen::Vector3d v(x[3], x[4], x[5]);
+  Eigen::Matrix3d Q = w * Eigen::Matrix3d::Identity();  // w I - Hat(v)
+  Q(0, 1) = v.z();
+  Q(0, 2) = -v.y();
+  Q(1, 0) = -v.z();
+  Q(1, 2) = v.x();
+  Q(2, 0) = v.y();
+  Q(2, 1) = -v.x();
+  const Eigen::Matrix<double, Rows, 3> J_phi2 = 2.0 * J_tangent.template rightCols<3>();
+  Eigen::Map<Eigen::Matrix<double, Rows, 7, Eigen::RowMajor>> J{J_ambient};
+  J.template leftCols<3>() = J_tangent.template leftCols<3>();
+  J.template middleCols<3>(3) = J_phi2 * Q;
+  J.col(6) = -J_phi2 * v;
 }
 
 }  // namespace longmap::vio

@@ -56,6 +56,9 @@ bool AnchoredReprojectionResidual(const AnchoredObservation& obs, const core::SE
 class ReprojectionFactor final : public ceres::SizedCostFunction<2, 7, 7, 1> {
  public:
   explicit ReprojectionFactor(const AnchoredObservation& obs) : obs_(obs) {}
+  // Re-targets the factor to another observation: the window optimizer reuses its factors
+  // across solves instead of allocating thousands per solve.
+  void Reset(const AnchoredObservation& obs) { obs_ = obs; }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
@@ -68,6 +71,7 @@ class ReprojectionFactor final : public ceres::SizedCostFunction<2, 7, 7, 1> {
 class SameFrameReprojectionFactor final : public ceres::SizedCostFunction<2, 1> {
  public:
   explicit SameFrameReprojectionFactor(const AnchoredObservation& obs) : obs_(obs) {}
+  void Reset(const AnchoredObservation& obs) { obs_ = obs; }  // as ReprojectionFactor::Reset
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 

@@ -1,8 +1,9 @@
 #include "shared/vio/window_optimizer.h"
 
+#include <array>
 #include <string>
-#include <unordered_map>
 
+#include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
@@ -15,6 +16,37 @@ namespace {
 
 // Smallest inverse distance a landmark keeps after a solve (1/m): 1e6 m, a point at infinity.
 constexpr double kMinInverseDistance = 1e-6;
+
+// Calls visit(frame, camera, observation, residual) for every observation of `l` in a frame at or
+// after its anchor (only frame `frame_id` when >= 0), the anchor camera's own excepted, that
+// projects at the current estimate: Ceres needs a valid starting point, so a view that cannot
+// project the point now is left out. The residual is the whitened one at the current estimate.
+template <typename Visit>
+void ForEachProjectingObservation(const sensors::Rig& rig, WindowState* state, const Landmark& l,
+                                  int64_t frame_id, Visit&& visit) {
+  WindowFrame* anchor = state->FindFrame(l.anchor_frame_id);
+  LONGMAP_CHECK(anchor != nullptr, "landmark anchored outside the window");
+  const core::SE3 T_M_Ia = anchor->State().T_M_I;
+  for (auto& f : state->frames) {
+    if (f->id < l.anchor_frame_id || (frame_id >= 0 && f->id != frame_id)) continue;
+    const core::SE3 T_M_It = f->State().T_M_I;
+    for (size_t c = 0; c < f->observations.size(); ++c) {
+      if (f->id == l.anchor_frame_id && static_cast<int>(c) == l.anchor_camera) continue;
+      const auto it = f->observations[c].find(l.track_id);
+      if (it == f->observations[c].end()) continue;
+      AnchoredObservation obs;
+      obs.camera = &rig.cameras[c].camera;
+      obs.T_I_Ca = rig.cameras[l.anchor_camera].T_I_C;
+      obs.T_I_Ct = rig.cameras[c].T_I_C;
+      obs.bearing_Ca = l.bearing_Ca;
+      obs.uv_px = it->second.uv_px;
+      obs.sigma_px = it->second.sigma_px;
+      Eigen::Vector2d r;
+      if (!AnchoredReprojectionResidual(obs, T_M_Ia, T_M_It, l.inverse_distance, &r)) continue;
+      visit(f.get(), static_cast<int>(c), obs, r);
+    }
+  }
+}
 
 }  // namespace
 
@@ -73,86 +105,62 @@ WindowOptimizer::Term WindowOptimizer::ImuTerm(WindowFrame* from, WindowFrame* t
   t.cost = t.owned.get();
   t.blocks = {from->PoseStateBlock(), from->SpeedBiasStateBlock(), to->PoseStateBlock(),
               to->SpeedBiasStateBlock()};
+  t.num_blocks = 4;
   return t;
 }
 
 void WindowOptimizer::AddVisualTerms(WindowState* state, Landmark* l, int64_t frame_id,
                                      std::vector<Term>* terms) {
   WindowFrame* anchor = state->FindFrame(l->anchor_frame_id);
-  LONGMAP_CHECK(anchor != nullptr, "landmark anchored outside the window");
-  const core::SE3 T_M_Ia = anchor->State().T_M_I;
-  for (auto& f : state->frames) {
-    if (f->id < l->anchor_frame_id || (frame_id >= 0 && f->id != frame_id)) continue;
-    const core::SE3 T_M_It = f->State().T_M_I;
-    for (size_t c = 0; c < f->observations.size(); ++c) {
-      const bool same_frame = f->id == l->anchor_frame_id;
-      if (same_frame && static_cast<int>(c) == l->anchor_camera) continue;
-      const auto it = f->observations[c].find(l->track_id);
-      if (it == f->observations[c].end()) continue;
-      AnchoredObservation obs;
-      obs.camera = &rig_.cameras[c].camera;
-      obs.T_I_Ca = rig_.cameras[l->anchor_camera].T_I_C;
-      obs.T_I_Ct = rig_.cameras[c].T_I_C;
-      obs.bearing_Ca = l->bearing_Ca;
-      obs.uv_px = it->second.uv_px;
-      obs.sigma_px = it->second.sigma_px;
-      Eigen::Vector2d r;
-      // Ceres needs a valid starting point: a view that cannot project the point now is left out.
-      if (!AnchoredReprojectionResidual(obs, T_M_Ia, T_M_It, l->inverse_distance, &r)) continue;
-      Term t;
-      if (same_frame) {
-        t.owned = std::make_unique<SameFrameReprojectionFactor>(obs);
-        t.blocks = {l->InverseDistanceBlock()};
-      } else {
-        t.owned = std::make_unique<ReprojectionFactor>(obs);
-        t.blocks = {anchor->PoseStateBlock(), f->PoseStateBlock(), l->InverseDistanceBlock()};
-      }
-      t.cost = t.owned.get();
-      t.loss = LossFor(obs.sigma_px);
-      t.track_id = l->track_id;
-      t.frame_id = f->id;
-      t.camera = static_cast<int>(c);
-      t.sigma_px = obs.sigma_px;
-      terms->push_back(std::move(t));
-    }
-  }
+  ForEachProjectingObservation(
+      rig_, state, *l, frame_id,
+      [&](WindowFrame* f, int /*camera*/, const AnchoredObservation& obs,
+          const Eigen::Vector2d& /*residual*/) {
+        Term t;
+        if (f == anchor) {
+          t.cost = same_frame_factors_.Acquire(obs);
+          t.blocks[0] = l->InverseDistanceBlock();
+          t.num_blocks = 1;
+        } else {
+          t.cost = reprojection_factors_.Acquire(obs);
+          t.blocks = {anchor->PoseStateBlock(), f->PoseStateBlock(), l->InverseDistanceBlock()};
+          t.num_blocks = 3;
+        }
+        t.loss = LossFor(obs.sigma_px);
+        t.visual = true;
+        terms->push_back(std::move(t));
+      });
 }
 
-std::vector<WindowOptimizer::Term> WindowOptimizer::BuildTerms(WindowState* state,
-                                                               bool newest_only) {
-  std::vector<Term> terms;
+void WindowOptimizer::BuildTerms(WindowState* state, bool newest_only) {
+  terms_.clear();
+  reprojection_factors_.ReleaseAll();
+  same_frame_factors_.ReleaseAll();
   if (newest_only) {
     WindowFrame* newest = state->frames.back().get();
     if (state->frames.size() >= 2 && newest->imu.has_value()) {
-      terms.push_back(ImuTerm(state->frames[state->frames.size() - 2].get(), newest));
+      terms_.push_back(ImuTerm(state->frames[state->frames.size() - 2].get(), newest));
     }
     for (auto& [track, l] : state->landmarks) {
-      if (l.initialized) AddVisualTerms(state, &l, newest->id, &terms);
+      if (l.initialized) AddVisualTerms(state, &l, newest->id, &terms_);
     }
-    return terms;
-  }
-  if (state->prior) {
-    Term t;
-    t.cost = state->prior.get();
-    t.blocks = state->prior->blocks();
-    terms.push_back(std::move(t));
+    return;
   }
   for (size_t k = 1; k < state->frames.size(); ++k) {
     // Frames without IMU (a visual-only bootstrap) are tied by vision alone.
     if (!state->frames[k]->imu.has_value()) continue;
-    terms.push_back(ImuTerm(state->frames[k - 1].get(), state->frames[k].get()));
+    terms_.push_back(ImuTerm(state->frames[k - 1].get(), state->frames[k].get()));
   }
   for (auto& [track, l] : state->landmarks) {
-    if (l.initialized) AddVisualTerms(state, &l, -1, &terms);
+    if (l.initialized) AddVisualTerms(state, &l, -1, &terms_);
   }
-  return terms;
 }
 
 SolveSummary WindowOptimizer::Optimize(WindowState* state, bool newest_only) {
   SolveSummary summary;
   if (state->frames.empty()) return summary;
   RefreshPreintegrations(state);
-  std::vector<Term> terms = BuildTerms(state, newest_only);
+  BuildTerms(state, newest_only);
 
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -163,28 +171,35 @@ SolveSummary WindowOptimizer::Optimize(WindowState* state, bool newest_only) {
     problem.AddParameterBlock(f->pose.data(), kPoseAmbientSize, &pose_manifold_);
     problem.AddParameterBlock(f->speed_bias.data(), kSpeedBiasSize);
   }
-  std::unordered_map<const double*, int> landmark_terms;
-  for (Term& t : terms) {
+  const bool with_prior = !newest_only && state->prior != nullptr;
+  if (with_prior) {
     std::vector<double*> blocks;
-    for (const StateBlock& b : t.blocks) blocks.push_back(b.data);
+    for (const StateBlock& b : state->prior->blocks()) blocks.push_back(b.data);
+    problem.AddResidualBlock(state->prior.get(), nullptr, blocks);
+  }
+  // The inverse distances with a term, in the order they were added (a landmark's terms are
+  // consecutive): the Schur ordering's first group and, for newest_only, the constant blocks.
+  std::vector<double*> rhos;
+  for (Term& t : terms_) {
+    std::array<double*, 4> blocks{};
+    for (int i = 0; i < t.num_blocks; ++i) blocks[i] = t.blocks[i].data;
     problem.AddResidualBlock(const_cast<ceres::CostFunction*>(t.cost),
-                             const_cast<ceres::LossFunction*>(t.loss), blocks);
-    if (t.track_id != 0) {
+                             const_cast<ceres::LossFunction*>(t.loss), blocks.data(), t.num_blocks);
+    if (t.visual) {
       ++summary.num_visual_terms;
-      ++landmark_terms[t.blocks.back().data];
+      double* rho = t.blocks[t.num_blocks - 1].data;
+      if (rhos.empty() || rhos.back() != rho) rhos.push_back(rho);
     }
   }
-  summary.num_landmarks = static_cast<int>(landmark_terms.size());
+  summary.num_landmarks = static_cast<int>(rhos.size());
   // A lone frame without prior or terms has nothing to optimize.
-  if (terms.empty()) return summary;
+  if (terms_.empty() && !with_prior) return summary;
   // No bounds on rho: a bounded problem makes Ceres' trust-region minimizer project every step
   // and follow it with an Armijo line search (extra cost and gradient evaluations: 15 % of the
   // VIO's time, measured). The reprojection stays defined for a slightly negative rho (h keeps
   // the bearing term), and RemoveOutliers drops the landmarks that leave (0, 1 / min_distance_m].
   if (newest_only) {
-    for (const auto& [rho, n] : landmark_terms) {
-      problem.SetParameterBlockConstant(const_cast<double*>(rho));
-    }
+    for (double* rho : rhos) problem.SetParameterBlockConstant(rho);
   }
   if (newest_only) {
     for (size_t k = 0; k + 1 < state->frames.size(); ++k) {
@@ -201,6 +216,17 @@ SolveSummary WindowOptimizer::Optimize(WindowState* state, bool newest_only) {
   solver_options.max_num_iterations =
       newest_only ? options_.max_newest_only_iterations : window_iterations;
   solver_options.num_threads = 1;
+  if (!newest_only && !rhos.empty()) {
+    // Landmarks first, then the frames: what Ceres would find itself, but its search for an
+    // independent set walks every residual block on every solve.
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (double* rho : rhos) ordering->AddElementToGroup(rho, 0);
+    for (auto& f : state->frames) {
+      ordering->AddElementToGroup(f->pose.data(), 1);
+      ordering->AddElementToGroup(f->speed_bias.data(), 1);
+    }
+    solver_options.linear_solver_ordering = ordering;
+  }
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary ceres_summary;
@@ -222,21 +248,22 @@ int WindowOptimizer::RemoveOutliers(WindowState* state) {
       dead.push_back(track);
       continue;
     }
-    std::vector<Term> terms;
-    AddVisualTerms(state, &l, -1, &terms);
+    // One evaluation per observation, at the estimate the solve left, with no factor built.
     int bad = 0;
-    for (const Term& t : terms) {
-      std::vector<const double*> params;
-      for (const StateBlock& b : t.blocks) params.push_back(b.data);
-      Eigen::Vector2d e;
-      if (!t.cost->Evaluate(params.data(), e.data(), nullptr) ||
-          e.norm() * t.sigma_px > options_.max_reprojection_error_px) {
-        state->FindFrame(t.frame_id)->observations[t.camera].erase(track);
-        ++bad;
-      }
-    }
+    int total = 0;
+    ForEachProjectingObservation(
+        rig_, state, l, -1,
+        [&](WindowFrame* f, int camera, const AnchoredObservation& obs,
+            const Eigen::Vector2d& residual) {
+          ++total;
+          if (residual.norm() * obs.sigma_px > options_.max_reprojection_error_px) {
+            // Only the visited element goes; the visitor holds no iterator into this map.
+            f->observations[camera].erase(track);
+            ++bad;
+          }
+        });
     removed += bad;
-    if (bad > 0 && 2 * bad >= static_cast<int>(terms.size())) dead.push_back(track);
+    if (bad > 0 && 2 * bad >= total) dead.push_back(track);
   }
   for (uint64_t track : dead) state->landmarks.erase(track);
   return removed;
@@ -246,23 +273,23 @@ void WindowOptimizer::MarginalizeOldest(WindowState* state) {
   LONGMAP_CHECK(state->frames.size() >= 2, "MarginalizeOldest needs two frames");
   WindowFrame* oldest = state->frames[0].get();
   RefreshPreintegrations(state);
-  std::vector<Term> terms;
-  if (state->prior) {
-    Term t;
-    t.cost = state->prior.get();
-    t.blocks = state->prior->blocks();
-    terms.push_back(std::move(t));
-  }
-  terms.push_back(ImuTerm(oldest, state->frames[1].get()));
+  terms_.clear();
+  reprojection_factors_.ReleaseAll();
+  same_frame_factors_.ReleaseAll();
+  terms_.push_back(ImuTerm(oldest, state->frames[1].get()));
   std::vector<double*> to_marginalize = {oldest->pose.data(), oldest->speed_bias.data()};
   for (auto& [track, l] : state->landmarks) {
     if (l.anchor_frame_id != oldest->id || !l.initialized) continue;
-    const size_t before = terms.size();
-    AddVisualTerms(state, &l, -1, &terms);
-    if (terms.size() > before) to_marginalize.push_back(&l.inverse_distance);
+    const size_t before = terms_.size();
+    AddVisualTerms(state, &l, -1, &terms_);
+    if (terms_.size() > before) to_marginalize.push_back(&l.inverse_distance);
   }
   Marginalizer marginalizer(options_.marginalization);
-  for (const Term& t : terms) marginalizer.AddTerm(t.cost, t.loss, t.blocks);
+  if (state->prior) marginalizer.AddTerm(state->prior.get(), nullptr, state->prior->blocks());
+  for (const Term& t : terms_) {
+    marginalizer.AddTerm(
+        t.cost, t.loss, std::vector<StateBlock>(t.blocks.begin(), t.blocks.begin() + t.num_blocks));
+  }
   std::unique_ptr<LinearPrior> prior = marginalizer.Marginalize(to_marginalize);
   state->prior = std::move(prior);  // the old prior went into the new one
 
@@ -291,8 +318,8 @@ int WindowOptimizer::NumTrackedLandmarks(WindowState* state, const WindowFrame& 
 double WindowOptimizer::NewestImuChi2(WindowState* state) {
   if (state->frames.size() < 2) return 0.0;
   Term t = ImuTerm(state->frames[state->frames.size() - 2].get(), state->frames.back().get());
-  std::vector<const double*> params;
-  for (const StateBlock& b : t.blocks) params.push_back(b.data);
+  std::array<const double*, 4> params{};
+  for (int i = 0; i < t.num_blocks; ++i) params[i] = t.blocks[i].data;
   Eigen::Matrix<double, 15, 1> e;
   t.cost->Evaluate(params.data(), e.data(), nullptr);
   return e.squaredNorm();

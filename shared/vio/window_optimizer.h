@@ -3,9 +3,10 @@
 // The sliding-window problem: builds the Ceres problem of a WindowState (prior, IMU terms between
 // consecutive frames, reprojection terms of the initialized landmarks with a Huber loss in
 // pixels), solves it, removes the observations it cannot explain, and marginalizes the oldest
-// keyframe (marginalization.md). Stateless apart from the rig, the options and the shared loss
-// and manifold objects: the state is the WindowState passed in.
+// keyframe (marginalization.md). Stateless apart from the rig, the options, the shared loss and
+// manifold objects and the pools of reusable factors: the state is the WindowState passed in.
 
+#include <array>
 #include <map>
 #include <memory>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "shared/sensors/rig.h"
 #include "shared/vio/marginalization.h"
 #include "shared/vio/pose_manifold.h"
+#include "shared/vio/reprojection_factor.h"
 #include "shared/vio/window_state.h"
 
 namespace longmap::vio {
@@ -75,31 +77,57 @@ class WindowOptimizer {
   double NewestImuChi2(WindowState* state);
 
  private:
+  // One residual block: its cost (owned for the few IMU terms, pooled for the visual ones) and
+  // the state blocks it reads. At most 4 blocks (the IMU term); the prior is added on its own.
   struct Term {
     std::unique_ptr<ceres::CostFunction> owned;
     const ceres::CostFunction* cost = nullptr;
     const ceres::LossFunction* loss = nullptr;
-    std::vector<StateBlock> blocks;
-    uint64_t track_id = 0;  // visual terms: the landmark, observing frame and camera
-    int64_t frame_id = -1;
-    int camera = -1;
-    double sigma_px = 1.0;
+    std::array<StateBlock, 4> blocks;
+    int num_blocks = 0;
+    bool visual = false;
+  };
+
+  // Factors reused across solves: a keyframe solve has ~8000 visual terms, and allocating and
+  // freeing a factor for each on every solve was measurable malloc churn. Acquire re-targets the
+  // next free factor; ReleaseAll hands them all back, so factors of one build are valid until
+  // the next build starts (Ceres and the Marginalizer use them only during the call).
+  template <typename Factor>
+  class FactorPool {
+   public:
+    Factor* Acquire(const AnchoredObservation& obs) {
+      if (used_ == factors_.size()) {
+        factors_.push_back(std::make_unique<Factor>(obs));
+      } else {
+        factors_[used_]->Reset(obs);
+      }
+      return factors_[used_++].get();
+    }
+    void ReleaseAll() { used_ = 0; }
+
+   private:
+    std::vector<std::unique_ptr<Factor>> factors_;
+    size_t used_ = 0;
   };
 
   // Re-integrates IMU terms whose linearization bias is too far from the current estimate.
   void RefreshPreintegrations(WindowState* state) const;
   Term ImuTerm(WindowFrame* from, WindowFrame* to) const;
-  // The landmark's reprojection terms valid at the current estimate (`frame_id` >= 0: only those
-  // observed in that frame).
+  // Appends the landmark's reprojection terms valid at the current estimate (`frame_id` >= 0:
+  // only those observed in that frame).
   void AddVisualTerms(WindowState* state, Landmark* landmark, int64_t frame_id,
                       std::vector<Term>* terms);
-  std::vector<Term> BuildTerms(WindowState* state, bool newest_only);
+  // Fills terms_ with the IMU and visual terms of a solve (the prior excluded).
+  void BuildTerms(WindowState* state, bool newest_only);
   const ceres::LossFunction* LossFor(double sigma_px);
 
   sensors::Rig rig_;
   WindowOptimizerOptions options_;
   PoseManifold pose_manifold_;
   std::map<double, std::unique_ptr<ceres::LossFunction>> losses_;  // by sigma_px
+  FactorPool<ReprojectionFactor> reprojection_factors_;
+  FactorPool<SameFrameReprojectionFactor> same_frame_factors_;
+  std::vector<Term> terms_;  // scratch of the current build, kept for its capacity
 };
 
 }  // namespace longmap::vio

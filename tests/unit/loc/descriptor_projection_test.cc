@@ -1,8 +1,10 @@
 #include "shared/loc/descriptor_projection.h"
 
 #include <algorithm>
+#include <bit>
 #include <filesystem>
 #include <functional>
+#include <random>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -194,6 +196,27 @@ TEST_F(DescriptorProjectionTest, ProjectMatchesTheMatrixProduct) {
     projection_->Project(d, out.data());
     const Eigen::VectorXf expected = projection_->matrix() * UnpackBits(d);
     for (int r = 0; r < 32; ++r) EXPECT_NEAR(out[r], expected[r], 1e-3f * (1.0f + std::abs(expected[r])));
+  }
+}
+
+TEST_F(DescriptorProjectionTest, BatchedProjectionIsBitIdenticalToSingle) {
+  // 300 random descriptors: two full chunks of the batched path and a partial one.
+  std::mt19937 rng(5);
+  std::vector<Descriptor> descriptors(300);
+  for (Descriptor& d : descriptors) {
+    for (uint8_t& b : d.bytes) b = static_cast<uint8_t>(rng() & 0xFF);
+  }
+  const size_t dim = static_cast<size_t>(projection_->dimension());
+  std::vector<float> batched;
+  projection_->ProjectAll(descriptors, &batched);
+  ASSERT_EQ(batched.size(), descriptors.size() * dim);
+  std::vector<float> single(dim);
+  for (size_t i = 0; i < descriptors.size(); ++i) {
+    projection_->Project(descriptors[i], single.data());
+    for (size_t r = 0; r < dim; ++r) {
+      ASSERT_EQ(std::bit_cast<uint32_t>(batched[i * dim + r]), std::bit_cast<uint32_t>(single[r]))
+          << "descriptor " << i << " row " << r;
+    }
   }
 }
 

@@ -13,6 +13,7 @@
 #include "mapper/optimization/gauge_manifold.h"
 #include "mapper/optimization/point_reprojection_factor.h"
 #include "shared/core/so3.h"
+#include "shared/map/vertex.h"
 #include "shared/vio/pose_manifold.h"
 #include "tests/testing/cost_function_check.h"
 #include "tests/testing/jacobian_check.h"
@@ -60,7 +61,10 @@ TEST(PointReprojectionFactor, ResidualIsTheWhitenedPixelErrorAndJacobiansMatchNu
   ASSERT_TRUE(camera.Project(T_M_C.Inverse() * p_M, &uv_true));
   const Eigen::Vector2d z = uv_true + Eigen::Vector2d(1.5, -2.0);
   const double sigma_px = 0.5;
-  const PointReprojectionFactor factor(&observing, z, sigma_px);
+  map::Keypoint keypoint;
+  keypoint.uv_px = z;
+  keypoint.uncertainty_px = sigma_px;
+  const PointReprojectionFactor factor(&observing, &keypoint);
   const vio::PoseBlock pose = vio::ToPoseBlock(T_M_I);
   const double* params[] = {pose.data(), p_M.data()};
   Eigen::Vector2d e;
@@ -84,8 +88,11 @@ TEST(CrossMissionReprojectionFactor, AgreesWithTheSameMissionFactorAndJacobiansM
   const Eigen::Vector3d p_V = T_V_C * Eigen::Vector3d(-0.5, 0.3, 4.0);
   const Eigen::Vector3d p_L = T_G_L.Inverse() * (T_G_V * p_V);
   const Eigen::Vector2d z(300.0, 200.0);
-  const CrossMissionReprojectionFactor cross(&observing, z, 1.0);
-  const PointReprojectionFactor same(&observing, z, 1.0);
+  map::Keypoint keypoint;
+  keypoint.uv_px = z;
+  keypoint.uncertainty_px = 1.0;
+  const CrossMissionReprojectionFactor cross(&observing, &keypoint);
+  const PointReprojectionFactor same(&observing, &keypoint);
   const vio::PoseBlock pose = vio::ToPoseBlock(T_V_I), gv = vio::ToPoseBlock(T_G_V),
                        gl = vio::ToPoseBlock(T_G_L);
   const double* cross_params[] = {pose.data(), gv.data(), gl.data(), p_L.data()};

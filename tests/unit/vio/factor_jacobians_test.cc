@@ -111,6 +111,23 @@ TEST(PoseManifold, PlusMinusAndJacobiansAreConsistent) {
   EXPECT_LT((T.Matrix() - T2.Matrix()).norm(), 1e-12);
 }
 
+TEST(PoseManifold, LiftPoseJacobianIsTheTangentJacobianTimesThePseudoInverse) {
+  // The closed form of the lift against the product it replaces, and Ceres' view of it: the
+  // lifted Jacobian times PlusJacobian gives back the tangent Jacobian.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    const PoseBlock x = ToPoseBlock(RandomPose(&rng));
+    Eigen::Matrix<double, 2, 6> J_t;
+    for (int i = 0; i < J_t.size(); ++i) J_t.data()[i] = n(rng);
+    Eigen::Matrix<double, 2, 7, Eigen::RowMajor> J_a;
+    LiftPoseJacobian<2>(x.data(), J_t, J_a.data());
+    const Eigen::Matrix<double, 2, 7> expected = J_t * PosePlusJacobianPseudoInverse(x.data());
+    EXPECT_LT((J_a - expected).norm(), 1e-12) << "trial " << trial;
+    EXPECT_LT((J_a * PosePlusJacobian(x.data()) - J_t).norm(), 1e-12) << "trial " << trial;
+  }
+}
+
 ImuPreintegration MakePreintegration(std::mt19937* rng, const Eigen::Vector3d& bg,
                                      const Eigen::Vector3d& ba) {
   std::normal_distribution<double> n(0.0, 1.0);
