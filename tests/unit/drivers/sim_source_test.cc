@@ -14,20 +14,19 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "drivers/replay/source_config.h"
 #include "drivers/sim/sim_source.h"
 #include "shared/io/asl_dataset.h"
 #include "shared/sim/city_dataset.h"
 #include "shared/sim/sim_rig.h"
+#include "tests/testing/temp_dir_test.h"
 #include "tests/unit/drivers/replay_test_data.h"
 
 namespace longmap::drivers::sim {
@@ -377,25 +376,7 @@ TEST(SimSourceOptionsTest, InvalidOptionsAreRejectedWithTheField) {
 
 // --- The real simulator and the source config ------------------------------------------------
 
-class SimConfigTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("longmap_sim_source_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
-
-  std::filesystem::path dir_;
-};
+using SimConfigTest = longmap::testing::TempDirTest;
 
 TEST_F(SimConfigTest, LiveSimSessionEqualsWhatSimCityWritesPixelForPixelAndBitForBit) {
   // Session 1 of 2 (appearance change 0.7, shared route), 0.3 s, stereo, in a city with coarse

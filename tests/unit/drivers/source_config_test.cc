@@ -2,36 +2,17 @@
 // paths relative to the config file, and OpenSource building a replay that runs.
 
 #include <filesystem>
-#include <fstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include "drivers/replay/source_config.h"
+#include "tests/testing/temp_dir_test.h"
 #include "tests/unit/drivers/replay_test_data.h"
 
 namespace longmap::drivers::replay {
 namespace {
 
-class SourceConfigTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("longmap_source_config_" + std::to_string(getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
-
-  std::filesystem::path dir_;
-};
+using SourceConfigTest = longmap::testing::TempDirTest;
 
 TEST_F(SourceConfigTest, AslConfigResolvesItsPathAndOpensAReplayThatRuns) {
   const testing::TestSession session = testing::MakeSession();
