@@ -1,8 +1,8 @@
 #pragma once
 
 // Latency samples of one pipeline stage and their summary. Percentiles are nearest-rank
-// (p-th percentile = the ceil(p/100 * n)-th smallest sample), so every reported value is a
-// latency that actually happened. Samples are kept (8 bytes each: an hour at 20 Hz is 0.6 MB)
+// (core::Percentile: the ceil(q * n)-th smallest sample), so every reported value is a latency
+// that actually happened. Samples are kept (8 bytes each: an hour at 20 Hz is 0.6 MB)
 // because exact high percentiles need them all.
 //
 // Thread-safe: one stage thread adds, the reporting thread reads.
@@ -25,8 +25,6 @@ struct LatencySummary {
   double mean_ms = 0.0;
 };
 
-// The nearest-rank percentile of `sorted` (ascending, non-empty), p in [0, 100].
-double NearestRankPercentile(const std::vector<double>& sorted, double p);
 LatencySummary Summarize(std::vector<double> samples_ms);
 // {"count", "p50", "p90", "p99", "max", "mean"} in ms.
 nlohmann::json ToJson(const LatencySummary& summary);
