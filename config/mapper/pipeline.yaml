@@ -13,7 +13,7 @@ keyframe:                          # maplab's kfh (mapper/keyframing.h)
   kf_every_nth: 10                 # consecutive dropped vertices that force a keyframe
   kf_min_shared_landmarks: 20      # landmarks co-observed with the last keyframe
   keep_loop_closure_vertices: true
-  kf_min_landmark_observations: 4  # a landmark keeps this many observers (0: maplab's rules alone)
+  kf_min_landmark_observations: 0  # > 0: extra keyframes so a landmark keeps this many observers
 
 filter_landmarks:                  # maplab's elq (mapper/landmark_quality.h)
   min_observers: 4

@@ -44,7 +44,14 @@ struct BuildPipelineOptions {
                                     "optimize",        "filter_landmarks", "summarize"};
   std::string projection_file;  // descriptor projection; empty: learned from the map's tracks
   uint64_t id_seed = 0;         // ids of new edges; 0: from entropy
-  mapper::KeyframingOptions keyframe;
+  // maplab's rules alone (kf_min_landmark_observations 0): on a 20 Hz ingested session the
+  // landmark-support rule keeps nearly every vertex (4515 of 4732 measured on 4 x 60 s sim
+  // sessions, against 449), which defeats keyframing before the full-batch solve.
+  mapper::KeyframingOptions keyframe = [] {
+    mapper::KeyframingOptions o;
+    o.kf_min_landmark_observations = 0;
+    return o;
+  }();
   mapper::LandmarkQualityOptions filter_landmarks;
   bool remove_bad_landmarks = false;  // filter_landmarks deletes bad landmarks instead of marking
   alignment::MissionAlignmentOptions align;
