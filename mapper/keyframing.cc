@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <iterator>
 #include <optional>
+#include <queue>
+#include <set>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace longmap::mapper {
@@ -88,53 +92,90 @@ core::Status MergeRun(map::Map* map, const map::VertexId& a, const map::VertexId
   return core::Status::Ok();
 }
 
-// Rule 5 (keyframing.h) for one landmark: while it has fewer than `min_observations` observations
-// from kept vertices, keeps the dropped observer farthest (in G) from its kept observers.
-void SupportLandmark(const map::Map& map, const map::Landmark& landmark, int min_observations,
-                     std::unordered_set<map::VertexId>* kept, std::vector<map::VertexId>* promoted) {
-  if (static_cast<int>(landmark.observations.size()) < min_observations) return;
-  int kept_observations = 0;
-  std::vector<Eigen::Vector3d> kept_positions;
-  struct Candidate {
-    map::VertexId id;
-    core::TimeNs t_ns;
-    int observations;
+// Rule 5 (keyframing.h): the fewest extra keyframes that give every protected landmark its
+// minimum, by lazy greedy set cover. A dropped vertex's gain is the observations it would add
+// towards unmet minimums, sum over l of min(its observations of l, deficit of l); ties go to the
+// vertex farthest in time from the kept vertices of its mission (the widest baseline), then the
+// earliest. Both keys only shrink as vertices are kept, so a popped stale key is an upper bound:
+// recompute it, and take the vertex when it still beats the next key (Minoux's lazy greedy, exact
+// greedy order). Greedy cover is within ln(n) of the optimum.
+std::vector<map::VertexId> SelectSupportKeyframes(const map::Map& map, int min_observations,
+                                                  const std::unordered_set<map::VertexId>& kept) {
+  // Deficits of the protected landmarks.
+  std::unordered_map<map::LandmarkId, int> deficit;
+  for (const auto& [id, landmark] : map.landmarks()) {
+    // A bad landmark is of no use to protect: on a 20 Hz session most are short tracks whose
+    // four or five observers are consecutive frames, and protecting them kept every vertex.
+    if (landmark.quality == map::LandmarkQuality::kBad) continue;
+    if (static_cast<int>(landmark.observations.size()) < min_observations) continue;
+    int kept_observations = 0;
+    for (const map::Observation& o : landmark.observations) kept_observations += kept.count(o.vertex_id) ? 1 : 0;
+    if (kept_observations < min_observations) deficit[id] = min_observations - kept_observations;
+  }
+  if (deficit.empty()) return {};
+
+  // Kept times per mission, for the baseline tie-break.
+  std::unordered_map<map::MissionId, std::set<core::TimeNs>> kept_times;
+  for (const map::VertexId& v : kept) kept_times[map.vertex(v).mission_id].insert(map.vertex(v).t_ns);
+  const auto gap_ns = [&](const map::VertexId& v) {
+    const std::set<core::TimeNs>& times = kept_times[map.vertex(v).mission_id];
+    const core::TimeNs t = map.vertex(v).t_ns;
+    core::TimeNs gap = std::numeric_limits<core::TimeNs>::max();
+    const auto after = times.lower_bound(t);
+    if (after != times.end()) gap = std::min(gap, *after - t);
+    if (after != times.begin()) gap = std::min(gap, t - *std::prev(after));
+    return gap;
   };
-  std::vector<Candidate> dropped;
-  for (const map::Observation& o : landmark.observations) {
-    if (kept->count(o.vertex_id)) {
-      ++kept_observations;
-      kept_positions.push_back(map.T_G_I(o.vertex_id).t());
+  // The deficient landmarks each dropped vertex observes, with its observation count of each.
+  std::unordered_map<map::VertexId, std::vector<std::pair<map::LandmarkId, int>>> candidates;
+  for (const auto& [l, unused] : deficit) {
+    for (const map::Observation& o : map.landmark(l).observations) {
+      if (kept.count(o.vertex_id)) continue;
+      auto& list = candidates[o.vertex_id];
+      if (!list.empty() && list.back().first == l) ++list.back().second;
+      else list.emplace_back(l, 1);
+    }
+  }
+  const auto gain = [&](const map::VertexId& v) {
+    int g = 0;
+    for (const auto& [l, n] : candidates[v]) g += std::min(n, deficit[l]);
+    return g;
+  };
+  struct Key {
+    int gain;
+    core::TimeNs gap_ns;
+    core::TimeNs t_ns;
+    map::VertexId id;
+    // Max-heap order: larger gain, then larger gap, then earlier time, then smaller id.
+    bool operator<(const Key& o) const {
+      if (gain != o.gain) return gain < o.gain;
+      if (gap_ns != o.gap_ns) return gap_ns < o.gap_ns;
+      if (t_ns != o.t_ns) return t_ns > o.t_ns;
+      return o.id < id;
+    }
+  };
+  std::priority_queue<Key> heap;
+  for (const auto& [v, unused] : candidates) heap.push({gain(v), gap_ns(v), map.vertex(v).t_ns, v});
+
+  std::vector<map::VertexId> promoted;
+  while (!heap.empty()) {
+    Key top = heap.top();
+    heap.pop();
+    top.gain = gain(top.id);
+    top.gap_ns = gap_ns(top.id);
+    if (top.gain == 0) continue;
+    if (!heap.empty() && top < heap.top()) {
+      heap.push(top);
       continue;
     }
-    auto it = std::find_if(dropped.begin(), dropped.end(), [&o](const Candidate& c) { return c.id == o.vertex_id; });
-    if (it == dropped.end()) dropped.push_back({o.vertex_id, map.vertex(o.vertex_id).t_ns, 1});
-    else ++it->observations;
-  }
-  if (kept_observations >= min_observations) return;
-  // Backlink order is unspecified (it changes with a save/load): sort for a deterministic choice.
-  std::sort(dropped.begin(), dropped.end(), [](const Candidate& a, const Candidate& b) {
-    return a.t_ns != b.t_ns ? a.t_ns < b.t_ns : a.id < b.id;
-  });
-  while (kept_observations < min_observations && !dropped.empty()) {
-    size_t best = 0;  // with no kept observer yet: the earliest
-    double best_distance_m = -1.0;
-    for (size_t i = 0; !kept_positions.empty() && i < dropped.size(); ++i) {
-      const Eigen::Vector3d p = map.T_G_I(dropped[i].id).t();
-      double nearest_m = std::numeric_limits<double>::infinity();
-      for (const Eigen::Vector3d& q : kept_positions) nearest_m = std::min(nearest_m, (p - q).norm());
-      if (nearest_m > best_distance_m) {
-        best_distance_m = nearest_m;
-        best = i;
-      }
+    for (const auto& [l, n] : candidates[top.id]) {
+      int& d = deficit[l];
+      d -= std::min(n, d);
     }
-    const Candidate chosen = dropped[best];
-    dropped.erase(dropped.begin() + static_cast<std::ptrdiff_t>(best));
-    kept->insert(chosen.id);
-    promoted->push_back(chosen.id);
-    kept_observations += chosen.observations;
-    kept_positions.push_back(map.T_G_I(chosen.id).t());
+    kept_times[map.vertex(top.id).mission_id].insert(top.t_ns);
+    promoted.push_back(top.id);
   }
+  return promoted;
 }
 
 }  // namespace
@@ -235,18 +276,8 @@ std::unordered_map<map::MissionId, std::vector<Keyframe>> SelectAllKeyframes(con
   }
   if (options.kf_min_landmark_observations == 0) return selection;
 
-  std::vector<map::VertexId> promoted;
-  std::unordered_set<map::LandmarkId> visited;
-  for (const map::MissionId& mission : map.mission_ids()) {
-    for (const map::VertexId& v : map.MissionVertices(mission)) {
-      for (const map::VisualFrame& f : map.vertex(v).frames) {
-        for (const map::LandmarkId& l : f.landmark_ids) {
-          if (!l.valid() || !visited.insert(l).second) continue;
-          SupportLandmark(map, map.landmark(l), options.kf_min_landmark_observations, &kept, &promoted);
-        }
-      }
-    }
-  }
+  const std::vector<map::VertexId> promoted =
+      SelectSupportKeyframes(map, options.kf_min_landmark_observations, kept);
   for (const map::VertexId& v : promoted) {
     selection[map.vertex(v).mission_id].push_back({v, KeyframeReason::kLandmarkSupport});
   }

@@ -14,11 +14,15 @@
 // only be kept by keeping its vertex. What a robot needs from the map is the landmarks' support:
 // a landmark that had enough observations to be usable (landmark quality's min_observers, 4)
 // must not lose it to keyframing. So, on top of maplab's rules:
-//   5. landmark support: every landmark with at least kf_min_landmark_observations observations
-//      keeps at least that many. Where the rules above would leave it fewer, dropped vertices
-//      observing it become keyframes (reason kLandmarkSupport), chosen to spread its
-//      observations in time (each time the dropped observer farthest in time from the kept
-//      ones: the widest baseline). Landmarks are visited in the order vertices first see them.
+//   5. landmark support: every landmark not marked bad with at least
+//      kf_min_landmark_observations observations keeps at least that many. Where the rules above
+//      would leave some fewer, the fewest dropped vertices that make up the shortfall become
+//      keyframes (reason kLandmarkSupport): greedy set cover, each time the vertex adding the
+//      most missing observations, ties to the one farthest in time from the kept vertices of its
+//      mission (the widest baseline). On a 60 s, 20 Hz ingested stereo session (1183 vertices,
+//      13509 good landmarks) maplab's rules keep 113 vertices and 8730 landmarks stay good after
+//      re-evaluation; with this rule 371 vertices and 12024 good. Protecting bad landmarks too
+//      (their observers are mostly runs of consecutive frames) kept 1134 of the 1183.
 //      This pass only adds keyframes; the rule pass is maplab's, unchanged.
 // Then every observation of a kept vertex is kept untouched; the observations of dropped
 // vertices leave with them (counted); a landmark left with no observation at all (only possible
@@ -51,9 +55,9 @@ struct KeyframingOptions {
   int kf_every_nth = 10;               // consecutive dropped vertices that force a keyframe
   int kf_min_shared_landmarks = 20;    // landmarks co-observed with the last keyframe
   bool keep_loop_closure_vertices = true;  // maplab 2.0: a vertex with an LC edge is a keyframe
-  // Observations (backlinks, as landmark quality counts them) a landmark that has at least this
-  // many keeps; 0 turns the landmark-support rule off. Keep it equal to the landmark-quality
-  // min_observers, so that keyframing never turns a landmark bad by observation count.
+  // Observations (backlinks, as landmark quality counts them) a landmark not marked bad that has
+  // at least this many keeps; 0 turns the landmark-support rule off. Keep it equal to the
+  // landmark-quality min_observers, so that keyframing never turns a landmark bad by count.
   int kf_min_landmark_observations = 4;
 
   core::Status Validate() const;

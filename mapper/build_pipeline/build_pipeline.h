@@ -44,9 +44,9 @@ struct BuildPipelineOptions {
                                     "optimize",        "filter_landmarks", "summarize"};
   std::string projection_file;  // descriptor projection; empty: learned from the map's tracks
   uint64_t id_seed = 0;         // ids of new edges; 0: from entropy
-  // maplab's rules alone (kf_min_landmark_observations 0): on a 20 Hz ingested session the
-  // landmark-support rule keeps nearly every vertex (4515 of 4732 measured on 4 x 60 s sim
-  // sessions, against 449), which defeats keyframing before the full-batch solve.
+  // maplab's rules alone (kf_min_landmark_observations 0): the landmark-support rule keeps about
+  // three times their vertices on a 20 Hz ingested session (371 against 113 of 1183, keyframing.h),
+  // and the full-batch solve's time per iteration grows with them.
   mapper::KeyframingOptions keyframe = [] {
     mapper::KeyframingOptions o;
     o.kf_min_landmark_observations = 0;

@@ -14,9 +14,9 @@ namespace longmap::cli {
 
 int RunKeyframe(int argc, char** argv) {
   CLI::App app{"Keeps keyframes by maplab's heuristic (tested in this order: every n-th, shared "
-               "landmarks, distance, rotation; first and last always kept), then keeps extra "
-               "vertices so that every landmark with at least --kf-min-landmark-observations "
-               "observations keeps that many, and merges the other vertices into the keyframe "
+               "landmarks, distance, rotation; first and last always kept), then keeps the fewest "
+               "extra vertices (greedy cover) so that every landmark not marked bad with at least "
+               "--kf-min-landmark-observations observations keeps that many, and merges the other vertices into the keyframe "
                "before them: IMU edges concatenated, relative-pose edges composed. Kept vertices "
                "keep all their observations; a dropped vertex's keypoints leave with it; a landmark "
                "left with no observation is removed.",
@@ -36,7 +36,7 @@ int RunKeyframe(int argc, char** argv) {
                  "keyframe when fewer landmarks than this are co-observed with the last")
       ->capture_default_str();
   app.add_option("--kf-min-landmark-observations", options.kf_min_landmark_observations,
-                 "a landmark with at least this many observations keeps this many (0: maplab's rules only)")
+                 "a landmark not marked bad with at least this many observations keeps this many (0: maplab's rules only)")
       ->capture_default_str();
   app.add_flag("--json", json, "print one JSON object as the last line of stdout");
   try {

@@ -139,13 +139,14 @@ testing::HandBuiltMap SupportMap(map::IdGenerator* ids) {
   return BuildHandMap(poses, observed, Wall(32), ids);
 }
 
-TEST(KeyframingTest, LandmarkSupportKeepsTheWidestBaselineObserversUntilFourObservationsRemain) {
+TEST(KeyframingTest, LandmarkSupportKeepsTheWidestBaselineObserversWhenGainsTie) {
   map::IdGenerator ids(9);
   const auto h = SupportMap(&ids);
   EXPECT_EQ(Selected(h), (std::vector<std::pair<int, R>>{{0, R::kFirst}, {4, R::kLast}}));
-  // Landmark 0 (the first seen) has kept observers at x = 0 and 0.4 m: x = 0.2 m is farthest from
-  // both (0.2 m), then x = 0.1 and 0.3 m tie at 0.1 m and the earlier wins. Four observations
-  // then satisfy every landmark of 0..29; 30 and 31 have fewer than four and are not protected.
+  // Landmarks 0..29 have kept observers at x = 0 and 0.4 m; vertices 1, 2 and 3 each make up 30
+  // missing observations, and x = 0.2 m is farthest from the kept ones (0.2 m), then x = 0.1 and
+  // 0.3 m tie at 0.1 m and the earlier wins. Four observations then satisfy every landmark of
+  // 0..29; 30 and 31 have fewer than four and are not protected.
   EXPECT_EQ(SelectedWithSupport(h), (std::vector<std::pair<int, R>>{
                                         {0, R::kFirst}, {1, R::kLandmarkSupport}, {2, R::kLandmarkSupport}, {4, R::kLast}}));
   KeyframingOptions three;
@@ -155,6 +156,41 @@ TEST(KeyframingTest, LandmarkSupportKeepsTheWidestBaselineObserversUntilFourObse
   KeyframingOptions maplab_only;
   maplab_only.kf_min_landmark_observations = 0;
   EXPECT_EQ(SelectedWithSupport(h, maplab_only), Selected(h));
+}
+
+TEST(KeyframingTest, LandmarkSupportKeepsOneVertexWhereOneCoversEveryShortfall) {
+  // Five vertices 0.1 m apart; 0, 2 and 4 see landmarks 0..59, 1 sees 0..29 and 3 sees 30..59, so
+  // the rules keep 0 and 4. With a minimum of three each landmark is one short, and vertex 2
+  // alone makes up all 60 shortfalls.
+  map::IdGenerator ids(13);
+  std::vector<core::SE3> poses;
+  for (int i = 0; i < 5; ++i) poses.emplace_back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.1 * i, 0, 0));
+  std::vector<std::vector<int>> observed(5, Range(0, 60));
+  observed[1] = Range(0, 30);
+  observed[3] = Range(30, 60);
+  const auto h = BuildHandMap(poses, observed, Wall(60), &ids);
+  ASSERT_EQ(Selected(h), (std::vector<std::pair<int, R>>{{0, R::kFirst}, {4, R::kLast}}));
+  KeyframingOptions three;
+  three.kf_min_landmark_observations = 3;
+  EXPECT_EQ(SelectedWithSupport(h, three),
+            (std::vector<std::pair<int, R>>{{0, R::kFirst}, {2, R::kLandmarkSupport}, {4, R::kLast}}));
+  // With four, every landmark needs both of its dropped observers: 1, 2 and 3.
+  EXPECT_EQ(SelectedWithSupport(h), (std::vector<std::pair<int, R>>{{0, R::kFirst},
+                                                                    {1, R::kLandmarkSupport},
+                                                                    {2, R::kLandmarkSupport},
+                                                                    {3, R::kLandmarkSupport},
+                                                                    {4, R::kLast}}));
+}
+
+TEST(KeyframingTest, BadLandmarksAreNotSupported) {
+  map::IdGenerator ids(14);
+  auto h = SupportMap(&ids);
+  for (int l = 0; l < 30; ++l) h.map.MutableLandmark(h.landmarks[l]).quality = map::LandmarkQuality::kBad;
+  EXPECT_EQ(SelectedWithSupport(h), Selected(h));
+  // Unknown and good ones are.
+  h.map.MutableLandmark(h.landmarks[7]).quality = map::LandmarkQuality::kGood;
+  EXPECT_EQ(SelectedWithSupport(h), (std::vector<std::pair<int, R>>{
+                                        {0, R::kFirst}, {1, R::kLandmarkSupport}, {2, R::kLandmarkSupport}, {4, R::kLast}}));
 }
 
 TEST(KeyframingTest, KeptVerticesKeepEveryObservationAndOrphanedLandmarksAreRemovedAndCounted) {
