@@ -39,7 +39,7 @@ target_include_directories(longmap_rosbag_storage SYSTEM INTERFACE
 target_link_libraries(longmap_rosbag_storage INTERFACE ${_rosbag_libraries})
 
 longmap_add_library(drivers_replay
-  SOURCES replay_clock.cc playback_schedule.cc asl_replay_data.cc rosbag_reader.cc rosbag_replay_data.cc
+  SOURCES replay_clock.cc playback_schedule.cc playback_source.cc asl_replay_data.cc rosbag_reader.cc rosbag_replay_data.cc
           replay_source.cc
   DEPS longmap::drivers longmap::io Threads::Threads)
 target_link_libraries(longmap_drivers_replay PRIVATE longmap_rosbag_storage)

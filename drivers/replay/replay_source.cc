@@ -7,6 +7,13 @@
 #include <utility>
 
 namespace longmap::drivers::replay {
+namespace {
+
+PlaybackPacing Pacing(const ReplayOptions& o) {
+  return {o.rate, o.restamp_to_host, o.max_sleep_slice_ns, o.late_threshold_ns};
+}
+
+}  // namespace
 
 core::Status ReplayOptions::Validate() const {
   if (!(rate >= 0.0 && std::isfinite(rate))) {
@@ -28,10 +35,9 @@ core::Status ReplayOptions::Validate() const {
 
 ReplaySource::ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions options,
                            ReplayClock* clock)
-    : data_(std::move(data)),
-      options_(options),
-      clock_(clock != nullptr ? clock : &monotonic_),
-      schedule_(options.rate, options.restamp_to_host) {
+    : PlaybackSource(data != nullptr ? data->rig() : sensors::Rig{}, "replay", Pacing(options), clock),
+      data_(std::move(data)),
+      options_(options) {
   LONGMAP_CHECK(data_ != nullptr, "ReplaySource needs data");
   const core::Status valid = options_.Validate();
   LONGMAP_CHECK(valid.ok(), valid.ToString());
@@ -41,74 +47,23 @@ ReplaySource::ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions optio
   next_load_.assign(n, 0);
   next_deliver_.assign(n, 0);
   last_t_ns_.assign(n, 0);
-  for (size_t c = 0; c < n; ++c) {
-    StreamStatus s;
-    s.name = data_->rig().cameras[c].label;
-    streams_.push_back(std::move(s));
-  }
-  StreamStatus imu;
-  imu.name = data_->rig().imu.label;
-  streams_.push_back(std::move(imu));
-  notified_health_.assign(streams_.size(), StreamHealth::kStopped);
 }
 
 ReplaySource::~ReplaySource() { Stop(); }
 
-core::Status ReplaySource::Start(SensorSink* sink) {
-  if (sink == nullptr) return core::InvalidArgument("replay: Start needs a sink");
-  if (started_) {
-    return core::FailedPrecondition("replay of " + data_->Describe() + " was already started");
-  }
-  started_ = true;
-  sink_ = sink;
-  SetAllHealth(StreamHealth::kStreaming);
-  prefetch_thread_ = std::thread([this] { PrefetchLoop(); });
-  publish_thread_ = std::thread([this] { PublishLoop(); });
-  return {};
-}
-
-void ReplaySource::Stop() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_.store(true, std::memory_order_release);
-  }
-  changed_.notify_all();
-  if (publish_thread_.joinable()) publish_thread_.join();
-  if (prefetch_thread_.joinable()) prefetch_thread_.join();
-  if (started_ && !finished()) SetAllHealth(StreamHealth::kStopped);
-}
-
-std::vector<StreamStatus> ReplaySource::Status() const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return streams_;
-}
-
-bool ReplaySource::WaitUntilFinished(core::TimeNs timeout_ns) const {
-  std::unique_lock<std::mutex> lock(mutex_);
-  return changed_.wait_for(lock, std::chrono::nanoseconds(timeout_ns),
-                           [this] { return finished(); });
-}
-
-std::optional<core::TimeNs> ReplaySource::RecordingTimeNs(core::TimeNs stamp_ns) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return schedule_.SourceTimeNs(stamp_ns);
-}
-
-std::optional<core::TimeNs> ReplaySource::StampNs(core::TimeNs recording_ns) const {
-  std::lock_guard<std::mutex> lock(mutex_);
-  return schedule_.StampNs(recording_ns);
-}
-
 ReplayTiming ReplaySource::timing() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return timing_;
+  ReplayTiming timing;
+  static_cast<DeliveryTiming&>(timing) = delivery_;
+  timing.prefetch_stalls = prefetch_stalls_;
+  return timing;
 }
 
-void ReplaySource::PrefetchLoop() {
+void ReplaySource::ProduceLoop() {
   const size_t n = loaded_.size();
   const size_t depth = static_cast<size_t>(options_.prefetch_frames);
   std::unique_lock<std::mutex> lock(mutex_);
-  while (!stop_.load(std::memory_order_acquire)) {
+  while (!stopping()) {
     // The camera with the fewest images ready, so equal-rate cameras load in step.
     size_t best = n;
     bool more = false;
@@ -179,8 +134,7 @@ ReplaySource::Pick ReplaySource::ChooseNext(size_t* camera) {
 
 void ReplaySource::PublishLoop() {
   const std::vector<sensors::ImuSample>& imu = data_->imu();
-  const bool paced = options_.rate > 0.0;
-  while (!stop_.load(std::memory_order_acquire)) {
+  while (!stopping()) {
     size_t camera = 0;
     core::TimeNs t_ns = 0;
     core::TimeNs deadline_ns = 0;
@@ -189,10 +143,10 @@ void ReplaySource::PublishLoop() {
       std::unique_lock<std::mutex> lock(mutex_);
       bool stalled = false;
       while ((pick = ChooseNext(&camera)) == Pick::kWait) {
-        if (!stalled) ++timing_.prefetch_stalls;
+        if (!stalled) ++prefetch_stalls_;
         stalled = true;
         changed_.wait(lock);
-        if (stop_.load(std::memory_order_acquire)) return;
+        if (stopping()) return;
       }
       if (pick == Pick::kNone) break;
       t_ns = pick == Pick::kImu ? imu[next_imu_].t_ns : loaded_[camera].front().image->t_ns;
@@ -200,19 +154,15 @@ void ReplaySource::PublishLoop() {
       deadline_ns = schedule_.Deadline(t_ns);
     }
     NotifyHealthChanges();
-    if (paced) {
-      if (!SleepUntilOrStopped(clock_, deadline_ns, options_.max_sleep_slice_ns, stop_)) return;
-      const core::TimeNs lateness_ns = std::max<core::TimeNs>(0, clock_->NowNs() - deadline_ns);
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++timing_.paced;
-      lateness_sum_ns_ += static_cast<double>(lateness_ns);
-      timing_.mean_lateness_ns = lateness_sum_ns_ / static_cast<double>(timing_.paced);
-      timing_.max_lateness_ns = std::max(timing_.max_lateness_ns, lateness_ns);
-      if (lateness_ns > options_.late_threshold_ns) ++timing_.late;
+    if (paced()) {
+      if (!SleepUntil(deadline_ns)) return;
+      RecordLateness(deadline_ns);
     }
-    const core::TimeNs stamp_ns = options_.restamp_to_host ? deadline_ns : t_ns;
+    const core::TimeNs stamp_ns = Stamp(deadline_ns, t_ns);
     if (pick == Pick::kImu) {
-      Deliver(imu[next_imu_], stamp_ns);
+      DeliverImu(imu[next_imu_], stamp_ns);
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++next_imu_;
       continue;
     }
     Loaded item;
@@ -224,68 +174,17 @@ void ReplaySource::PublishLoop() {
     changed_.notify_all();  // room for the prefetcher
     Deliver(camera, item.index, t_ns, item.image->gray, stamp_ns);
   }
-  if (!stop_.load(std::memory_order_acquire)) Finish();
-}
-
-void ReplaySource::Deliver(const sensors::ImuSample& sample, core::TimeNs stamp_ns) {
-  ImuMeasurement m;
-  m.t_ns = stamp_ns;
-  m.has_accel = true;
-  m.has_gyro = true;
-  m.accel_mps2 = sample.accel_mps2;
-  m.gyro_radps = sample.gyro_radps;
-  sink_->OnImu(m);
-  std::lock_guard<std::mutex> lock(mutex_);
-  ++next_imu_;
-  ++streams_.back().counters.frames;
+  if (!stopping()) Finish();
 }
 
 void ReplaySource::Deliver(size_t camera, size_t index, core::TimeNs t_ns, const cv::Mat& gray,
                            core::TimeNs stamp_ns) {
-  CameraFrame frame;
-  frame.camera_index = static_cast<int>(camera);
-  frame.t_ns = stamp_ns;
-  frame.sequence = index;
-  frame.width = gray.cols;
-  frame.height = gray.rows;
-  frame.stride = gray.cols;
-  frame.pixels.resize(static_cast<size_t>(gray.cols) * gray.rows);
-  for (int y = 0; y < gray.rows; ++y) {
-    std::copy(gray.ptr<uint8_t>(y), gray.ptr<uint8_t>(y) + gray.cols,
-              frame.pixels.data() + static_cast<size_t>(y) * gray.cols);
-  }
-  sink_->OnCameraFrame(std::move(frame));
+  DeliverImage(camera, index, gray, stamp_ns);
   std::lock_guard<std::mutex> lock(mutex_);
   ++next_deliver_[camera];
   last_t_ns_[camera] = t_ns;
   ++streams_[camera].counters.frames;
   streams_[camera].health = StreamHealth::kStreaming;
-}
-
-void ReplaySource::NotifyHealthChanges() {
-  std::vector<HealthChange> changes;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    changes = TakeHealthChanges(streams_, &notified_health_);
-  }
-  for (const HealthChange& change : changes) sink_->OnHealthChange(change.stream, change.health);
-}
-
-void ReplaySource::SetAllHealth(StreamHealth health) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (StreamStatus& stream : streams_) stream.health = health;
-  }
-  NotifyHealthChanges();
-}
-
-void ReplaySource::Finish() {
-  SetAllHealth(StreamHealth::kStopped);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    finished_.store(true, std::memory_order_release);
-  }
-  changed_.notify_all();
 }
 
 }  // namespace longmap::drivers::replay

@@ -23,19 +23,13 @@
 // the sink, for every stream: sink calls are never concurrent. A frame that fails to load is
 // skipped, counted as a drop and an error of its camera, and named in last_error.
 
-#include <atomic>
-#include <condition_variable>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <thread>
 #include <vector>
 
-#include "drivers/replay/playback_schedule.h"
-#include "drivers/replay/replay_clock.h"
+#include "drivers/replay/playback_source.h"
 #include "drivers/replay/replay_data.h"
-#include "drivers/sensor_source.h"
 
 namespace longmap::drivers::replay {
 
@@ -54,15 +48,11 @@ struct ReplayOptions {
 };
 
 // Delivery timing of a paced replay (rate > 0), measured on the ReplayClock.
-struct ReplayTiming {
-  uint64_t paced = 0;                 // items published against a deadline
-  uint64_t late = 0;                  // published more than late_threshold_ns after it
-  double mean_lateness_ns = 0.0;      // mean of (publication time - deadline), >= 0
-  core::TimeNs max_lateness_ns = 0;
-  uint64_t prefetch_stalls = 0;       // the publisher had to wait for an image still loading
+struct ReplayTiming : DeliveryTiming {
+  uint64_t prefetch_stalls = 0;  // the publisher had to wait for an image still loading
 };
 
-class ReplaySource final : public SensorSource {
+class ReplaySource final : public PlaybackSource {
  public:
   // `clock` (not owned, may be null for CLOCK_MONOTONIC) must outlive the source. The options
   // must be valid (LONGMAP_CHECK: validate them at the boundary).
@@ -70,21 +60,9 @@ class ReplaySource final : public SensorSource {
                ReplayClock* clock = nullptr);
   ~ReplaySource() override;
 
-  // A replay runs once: Start after Stop is a FailedPrecondition.
-  core::Status Start(SensorSink* sink) override;
-  void Stop() override;
-  void Reconnect() override {}  // a recording cannot be unplugged
-  // Streams: the rig's camera labels, then the IMU's label.
-  std::vector<StreamStatus> Status() const override;
-
-  // End of data: every item has been delivered or skipped.
-  bool finished() const { return finished_.load(std::memory_order_acquire); }
-  // Waits (real time) for finished(); false on timeout.
-  bool WaitUntilFinished(core::TimeNs timeout_ns) const;
-
   // The recording time of a delivered stamp and back; nullopt before the first publication.
-  std::optional<core::TimeNs> RecordingTimeNs(core::TimeNs stamp_ns) const;
-  std::optional<core::TimeNs> StampNs(core::TimeNs recording_ns) const;
+  std::optional<core::TimeNs> RecordingTimeNs(core::TimeNs stamp_ns) const { return SourceTimeNs(stamp_ns); }
+  using PlaybackSource::StampNs;
 
   ReplayTiming timing() const;
   const ReplayData& data() const { return *data_; }
@@ -97,41 +75,24 @@ class ReplaySource final : public SensorSource {
   };
   enum class Pick { kNone, kImu, kCamera, kWait };
 
-  void PrefetchLoop();
-  void PublishLoop();
+  std::string Describe() const override { return data_->Describe(); }
+  void ProduceLoop() override;  // the prefetcher
+  void PublishLoop() override;
   // Under mutex_: drops unusable heads, then chooses the earliest item.
   Pick ChooseNext(size_t* camera);
-  void Deliver(const sensors::ImuSample& sample, core::TimeNs stamp_ns);
   void Deliver(size_t camera, size_t index, core::TimeNs t_ns, const cv::Mat& gray,
                core::TimeNs stamp_ns);
-  // Tells the sink about health changes since the last call; mutex_ must not be held.
-  void NotifyHealthChanges();
-  void SetAllHealth(StreamHealth health);
-  void Finish();
 
   std::unique_ptr<ReplayData> data_;
   ReplayOptions options_;
-  MonotonicReplayClock monotonic_;
-  ReplayClock* clock_;
-  SensorSink* sink_ = nullptr;
-  std::thread prefetch_thread_;
-  std::thread publish_thread_;
-  std::atomic<bool> stop_{false};
-  std::atomic<bool> finished_{false};
-  bool started_ = false;
 
-  mutable std::mutex mutex_;  // guards everything below
-  mutable std::condition_variable changed_;
+  // Guarded by mutex_.
   std::vector<std::deque<Loaded>> loaded_;  // per camera, in index order
   std::vector<size_t> next_load_;           // per camera
   std::vector<size_t> next_deliver_;        // per camera
   std::vector<core::TimeNs> last_t_ns_;     // per camera, recording time of the last delivery
   size_t next_imu_ = 0;
-  PlaybackSchedule schedule_;  // anchored by the first publication
-  std::vector<StreamStatus> streams_;  // cameras, then the IMU
-  std::vector<StreamHealth> notified_health_;  // as last told to the sink
-  ReplayTiming timing_;
-  double lateness_sum_ns_ = 0.0;
+  uint64_t prefetch_stalls_ = 0;
 };
 
 }  // namespace longmap::drivers::replay

@@ -31,18 +31,12 @@
 // sink call, so sink calls are never concurrent. Stop() returns once the frame being rendered is
 // finished (one stereo render of the default rig: 0.1-0.5 s here, depending on the load).
 
-#include <atomic>
-#include <condition_variable>
 #include <deque>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <thread>
 #include <vector>
 
-#include "drivers/replay/playback_schedule.h"
-#include "drivers/replay/replay_clock.h"
-#include "drivers/sensor_source.h"
+#include "drivers/replay/playback_source.h"
 #include "drivers/sim/sim_frames.h"
 
 namespace longmap::drivers::sim {
@@ -65,19 +59,15 @@ struct SimSourceOptions {
 };
 
 // Delivery and rendering figures of a run.
-struct SimTiming {
-  uint64_t paced = 0;             // items published against a deadline (rate > 0)
-  uint64_t late = 0;              // of those, published more than late_threshold_ns after it
-  uint64_t imu_late = 0;          // late IMU samples (only a sink slower than the IMU makes any)
-  double mean_lateness_ns = 0.0;  // mean of (publication time - deadline), >= 0
-  core::TimeNs max_lateness_ns = 0;
+struct SimTiming : replay::DeliveryTiming {
+  uint64_t imu_late = 0;  // late IMU samples (only a sink slower than the IMU makes any)
   uint64_t frames_rendered = 0;      // frames the renderer finished (delivered or too late)
   uint64_t frames_not_ready = 0;     // frames not rendered by their deadline: dropped
   uint64_t frames_not_rendered = 0;  // of those, skipped by the renderer without rendering
   double mean_render_ms = 0.0;       // real time per rendered frame, all cameras
 };
 
-class SimSource final : public SensorSource {
+class SimSource final : public replay::PlaybackSource {
  public:
   // `clock` (not owned, null: CLOCK_MONOTONIC) must outlive the source. The options must be
   // valid (LONGMAP_CHECK: validate them at the boundary).
@@ -85,21 +75,9 @@ class SimSource final : public SensorSource {
             replay::ReplayClock* clock = nullptr);
   ~SimSource() override;
 
-  // A session plays once: Start after Stop is a FailedPrecondition.
-  core::Status Start(SensorSink* sink) override;
-  void Stop() override;
-  void Reconnect() override {}  // nothing to unplug
-  // Streams: the rig's camera labels, then the IMU's label.
-  std::vector<StreamStatus> Status() const override;
-
-  // End of the session: every item delivered or dropped.
-  bool finished() const { return finished_.load(std::memory_order_acquire); }
-  // Waits (real time) for finished(); false on timeout.
-  bool WaitUntilFinished(core::TimeNs timeout_ns) const;
-
   // The session time of a delivered stamp and back; nullopt before the first publication.
-  std::optional<core::TimeNs> SessionTimeNs(core::TimeNs stamp_ns) const;
-  std::optional<core::TimeNs> StampNs(core::TimeNs session_ns) const;
+  std::optional<core::TimeNs> SessionTimeNs(core::TimeNs stamp_ns) const { return SourceTimeNs(stamp_ns); }
+  using PlaybackSource::StampNs;
 
   SimTiming timing() const;
   const SimFrames& frames() const { return *frames_; }
@@ -111,44 +89,26 @@ class SimSource final : public SensorSource {
     std::vector<cv::Mat> images;  // one per camera
   };
 
-  void RenderLoop();
-  void PublishLoop();
+  std::string Describe() const override { return frames_->Describe(); }
+  void ProduceLoop() override;  // the renderer
+  void PublishLoop() override;
   // Under mutex_: true if the renderer should not start frame `index` (passed or hopeless).
   bool ShouldSkip(size_t index) const;
-  void RecordLateness(core::TimeNs deadline_ns, bool imu);
-  void DeliverImu(const sensors::ImuSample& sample, core::TimeNs stamp_ns);
   void DeliverFrame(const Rendered& rendered, core::TimeNs stamp_ns);
   // Under mutex_: frame `index` missed its deadline.
   void DropFrame(size_t index);
-  // Tells the sink about health changes since the last call; mutex_ must not be held.
-  void NotifyHealthChanges();
-  void SetAllHealth(StreamHealth health);
-  void Finish();
 
   std::unique_ptr<SimFrames> frames_;
   SimSourceOptions options_;
-  replay::MonotonicReplayClock monotonic_;
-  replay::ReplayClock* clock_;
-  SensorSink* sink_ = nullptr;
-  std::thread render_thread_;
-  std::thread publish_thread_;
-  std::atomic<bool> stop_{false};
-  std::atomic<bool> finished_{false};
-  bool started_ = false;
 
-  mutable std::mutex mutex_;  // guards everything below
-  mutable std::condition_variable changed_;
+  // Guarded by mutex_.
   std::deque<Rendered> rendered_;  // in index order, at most render_ahead_frames
   bool render_done_ = false;
   size_t next_frame_ = 0;  // the next frame the publisher is due to deliver or drop
   std::vector<core::TimeNs> recent_render_ns_;  // on clock_, the last few, for the prediction
   double render_real_s_sum_ = 0.0;
-  replay::PlaybackSchedule schedule_;  // anchored once the first frame is rendered
   bool last_frame_dropped_ = false;
-  std::vector<StreamStatus> streams_;          // cameras, then the IMU
-  std::vector<StreamHealth> notified_health_;  // as last told to the sink
-  SimTiming timing_;
-  double lateness_sum_ns_ = 0.0;
+  SimTiming timing_;  // its DeliveryTiming part lives in the base's delivery_
 };
 
 }  // namespace longmap::drivers::sim
