@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <thread>
@@ -128,6 +129,49 @@ TEST(ThreadSetupTest, WithoutThePrivilegeSchedFifoIsReportedAndNormalSchedulingK
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << "10 setrlimit, 11 setresuid, 12 got SCHED_FIFO, 13-14 message, "
                                        "15 policy changed";
+}
+
+// mlockall in a child (it would lock the whole test process): with no RLIMIT_MEMLOCK and no
+// privilege it fails with a message naming the missing capability; when it succeeds, the
+// process's memory is locked (VmLck > 0 in /proc/self/status).
+TEST(ThreadSetupTest, LockMemoryLocksOrSaysWhatIsMissing) {
+  const auto run_child = [](bool drop_privilege) {
+    const pid_t child = fork();
+    if (child != 0) return child;
+    if (drop_privilege) {
+      const rlimit none{0, 0};
+      if (setrlimit(RLIMIT_MEMLOCK, &none) != 0) _exit(10);
+      if (geteuid() == 0 && setresuid(65534, 65534, 65534) != 0) _exit(11);
+    }
+    const core::Status locked = LockMemory();
+    if (drop_privilege) {
+      if (locked.ok()) _exit(12);
+      if (locked.message().find("mlockall failed: ") != 0) _exit(13);
+      if (locked.message().find("needs CAP_IPC_LOCK or LimitMEMLOCK=infinity") == std::string::npos) _exit(14);
+      _exit(0);
+    }
+    if (!locked.ok()) _exit(20);  // the parent decides whether this uid may fail
+    FILE* status = std::fopen("/proc/self/status", "r");
+    if (status == nullptr) _exit(21);
+    char line[256];
+    long locked_kb = -1;
+    while (std::fgets(line, sizeof(line), status) != nullptr) {
+      if (std::sscanf(line, "VmLck: %ld kB", &locked_kb) == 1) break;
+    }
+    std::fclose(status);
+    _exit(locked_kb > 0 ? 0 : 22);
+  };
+  for (const bool drop : {true, false}) {
+    const pid_t child = run_child(drop);
+    ASSERT_GE(child, 0);
+    int status = 0;
+    ASSERT_EQ(waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status));
+    const int code = WEXITSTATUS(status);
+    if (!drop && code == 20 && geteuid() != 0) continue;  // an unprivileged run cannot lock
+    EXPECT_EQ(code, 0) << (drop ? "unprivileged" : "privileged") << " child: 10-11 dropping, 12-14 "
+                       << "message, 20 lock failed as root, 21-22 VmLck";
+  }
 }
 
 }  // namespace
