@@ -35,10 +35,16 @@ void PrintSample(const dds::ReceivedSample& s, double latency_ms) {
     return;
   }
   const dds::PoseStampedData& p = s.pose;
-  std::printf("%.6f %s %.4f %.4f %.4f %.5f %.5f %.5f %.5f (%.2f ms)\n",
-              core::NsToSeconds(p.stamp_ns), p.frame_id.c_str(), p.pose.t().x(), p.pose.t().y(),
-              p.pose.t().z(), p.pose.q().x(), p.pose.q().y(), p.pose.q().z(), p.pose.q().w(),
-              latency_ms);
+  std::printf("%.6f %s %.4f %.4f %.4f %.5f %.5f %.5f %.5f", core::NsToSeconds(p.stamp_ns),
+              p.frame_id.c_str(), p.pose.t().x(), p.pose.t().y(), p.pose.t().z(), p.pose.q().x(),
+              p.pose.q().y(), p.pose.q().z(), p.pose.q().w());
+  if (s.type == dds::TopicType::kOdometry) {
+    // 1-sigma of position (m) and rotation (rad) from the pose covariance's diagonal.
+    const Eigen::Matrix<double, 6, 1> sigma = s.odometry.pose_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+    std::printf(" sigma xyz %.4f %.4f %.4f rpy %.5f %.5f %.5f", sigma[0], sigma[1], sigma[2],
+                sigma[3], sigma[4], sigma[5]);
+  }
+  std::printf(" (%.2f ms)\n", latency_ms);
 }
 
 }  // namespace
@@ -87,6 +93,7 @@ int RunEcho(int argc, char** argv) {
   int64_t first_ns = 0;
   int64_t last_ns = 0;
   int64_t frames_dropped = -1;  // from the last status sample
+  core::Matrix6d last_pose_covariance = core::Matrix6d::Zero();  // odometry
   while (count == 0 || received < count) {
     auto taken = (*reader)->Take(core::SecondsToNs(received == 0 ? wait_s : timeout_s));
     if (!taken.ok()) return Fail("echo", taken.status().ToString());
@@ -100,6 +107,7 @@ int RunEcho(int argc, char** argv) {
     if (received == 0) first_ns = s.received_ns;
     last_ns = s.received_ns;
     frame_id = s.pose.frame_id;
+    if (type == dds::TopicType::kOdometry) last_pose_covariance = s.odometry.pose_covariance;
     ++received;
     if (!quiet) PrintSample(s, latency_ms);
   }
@@ -117,6 +125,11 @@ int RunEcho(int argc, char** argv) {
                               {"duration_s", core::NsToSeconds(last_ns - first_ns)},
                               {"latency_ms", daemon::ToJson(latency)}};
     if (frames_dropped >= 0) summary["frames_dropped"] = frames_dropped;
+    if (type == dds::TopicType::kOdometry) {
+      // The last sample's 1-sigma, ROS order: x y z (m), roll pitch yaw axes (rad).
+      const Eigen::Matrix<double, 6, 1> sigma = last_pose_covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+      summary["last_pose_sigma"] = std::vector<double>(sigma.data(), sigma.data() + 6);
+    }
     PrintJsonLine(summary);
   }
   return received > 0 ? 0
