@@ -103,6 +103,14 @@ void ReadTriangulation(core::YamlOptionsReader* r, mapper::TriangulationOptions*
 void ReadSummarization(core::YamlOptionsReader* r, mapper::SummarizationOptions* o) {
   r->Read("keep", &o->keep);
   r->Read("min_per_keyframe", &o->min_per_keyframe);
+  std::string score = mapper::SummarizationScoreName(o->score);
+  r->Read("score", &score);
+  const core::Expected<mapper::SummarizationScore> parsed = mapper::SummarizationScoreFromName(score);
+  if (parsed.ok()) {
+    o->score = *parsed;
+  } else {
+    r->Fail("score", "must be observations or fewest_descriptors, got '" + score + "'");
+  }
   r->Read("partition_size", &o->selection.partition_size);
   r->Read("seconds_per_partition", &o->selection.seconds_per_partition);
   r->Read("exact", &o->selection.exact);

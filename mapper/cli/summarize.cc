@@ -17,7 +17,8 @@ namespace longmap::cli {
 
 int RunSummarize(int argc, char** argv) {
   CLI::App app{
-      "Keeps the N landmarks most useful for localization (score: observation count) "
+      "Keeps the N landmarks most useful for localization (--score: observations, maplab's, or "
+      "fewest_descriptors) "
       "such that every keyframe still sees at least --min-per-keyframe of them where it "
       "saw that many: the ILP of Dymczyk et al. 2015 with penalized coverage slack, "
       "solved by a lazy greedy and then exactly by CBC on partitions of "
@@ -30,6 +31,10 @@ int RunSummarize(int argc, char** argv) {
   app.add_option("-o,--output", out, "output map file")->required();
   app.add_option("--keep", options.keep, "landmarks to keep")->required();
   app.add_option("--min-per-keyframe", options.min_per_keyframe, "landmarks every keyframe keeps")
+      ->capture_default_str();
+  std::string score = mapper::SummarizationScoreName(options.score);
+  app.add_option("--score", score,
+                 "what decides once coverage is met: observations (maplab) or fewest_descriptors")
       ->capture_default_str();
   app.add_option("--slack-weight", options.slack_weight,
                  "penalty per landmark a keyframe misses; 0: max score + 1 (coverage first)")
@@ -47,6 +52,9 @@ int RunSummarize(int argc, char** argv) {
   AddJsonFlag(&app, &json);
   if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   options.selection.exact = !greedy;
+  const core::Expected<mapper::SummarizationScore> parsed_score = mapper::SummarizationScoreFromName(score);
+  if (!parsed_score.ok()) return Fail("summarize", parsed_score.status().ToString());
+  options.score = *parsed_score;
   if (const core::Status valid = options.Validate(); !valid.ok())
     return Fail("summarize", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);

@@ -9,6 +9,22 @@
 
 namespace longmap::mapper {
 
+const char* SummarizationScoreName(SummarizationScore score) {
+  switch (score) {
+    case SummarizationScore::kObservations: return "observations";
+    case SummarizationScore::kFewestDescriptors: return "fewest_descriptors";
+  }
+  return "?";
+}
+
+core::Expected<SummarizationScore> SummarizationScoreFromName(const std::string& name) {
+  for (const SummarizationScore s : {SummarizationScore::kObservations, SummarizationScore::kFewestDescriptors}) {
+    if (name == SummarizationScoreName(s)) return s;
+  }
+  return core::InvalidArgument("summarize score: expected observations or fewest_descriptors, got '" +
+                               name + "'");
+}
+
 core::Status SummarizationOptions::Validate() const {
   if (keep < 1) {
     return core::InvalidArgument("summarize option keep: expected >= 1, got " +
@@ -49,9 +65,15 @@ core::Expected<SummarizationReport> SummarizeLandmarks(map::Map* map,
   index.reserve(candidates.size());
   CoverageProblem problem;
   problem.scores.reserve(candidates.size());
+  size_t max_observations = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
     index.emplace(candidates[i], static_cast<int>(i));
-    problem.scores.push_back(static_cast<double>(map->landmark(candidates[i]).observations.size()));
+    const size_t observations = map->landmark(candidates[i]).observations.size();
+    max_observations = std::max(max_observations, observations);
+    problem.scores.push_back(static_cast<double>(observations));
+  }
+  if (options.score == SummarizationScore::kFewestDescriptors) {
+    for (double& s : problem.scores) s = static_cast<double>(max_observations + 1) - s;
   }
   report.candidates = static_cast<int64_t>(candidates.size());
 

@@ -12,6 +12,7 @@
 // which unlinks their observations, so the map stays consistent.
 
 #include <cstdint>
+#include <string>
 
 #include "mapper/summarization/coverage_selection.h"
 #include "shared/core/progress.h"
@@ -20,9 +21,28 @@
 
 namespace longmap::mapper {
 
+// What a landmark's score s_l rewards once coverage is settled (coverage comes first, see lambda).
+enum class SummarizationScore {
+  // maplab's: its observation count, how often it was re-observed.
+  kObservations,
+  // s_l = max_l' obs_l' + 1 - obs_l: with exactly N kept, maximizing sum s_l minimizes the kept
+  // observations, i.e. the descriptors of the localization map (one per observation), among the
+  // selections that cover the keyframes equally well. Measured on 4 x 60 s own-route sessions
+  // (out/depot5, an unseen fifth session localized every 2nd frame, full map recall 0.596): at
+  // 10000 of 30847 landmarks, observation count keeps 0.393 (228k descriptors) and this 0.564
+  // (132k) with min_per_keyframe 150. Observation count favours long tracks (far points seen over
+  // many frames) and places many sessions mapped; short tracks are the near points that pin the
+  // position down, and each keyframe keeps its own.
+  kFewestDescriptors,
+};
+const char* SummarizationScoreName(SummarizationScore score);
+// "observations", "fewest_descriptors".
+core::Expected<SummarizationScore> SummarizationScoreFromName(const std::string& name);
+
 struct SummarizationOptions {
   int64_t keep = 0;           // landmarks to keep (N); required, >= 1
   int min_per_keyframe = 30;  // landmarks per keyframe (maplab's default)
+  SummarizationScore score = SummarizationScore::kObservations;
   double slack_weight = 0.0;  // lambda per missing landmark of a keyframe; 0: max score + 1
   CoverageSelectionOptions selection;
 

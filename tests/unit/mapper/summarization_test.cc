@@ -4,6 +4,7 @@
 // kept count is N, every keyframe keeps its coverage where feasible and the map stays consistent.
 
 #include <algorithm>
+#include <numeric>
 #include <random>
 #include <unordered_set>
 #include <vector>
@@ -155,6 +156,35 @@ TEST(SummarizeLandmarks, KeepsNLandmarksCoveringEveryKeyframeAndAConsistentMap) 
   }
   EXPECT_EQ(observations, report.observations_after);
   EXPECT_EQ(static_cast<int64_t>(map.num_observations()), report.observations_after);
+}
+
+// Without a coverage requirement the score alone decides: observation count keeps the N most
+// observed candidates, fewest_descriptors the N least observed (so the fewest descriptors).
+TEST(SummarizeLandmarks, TheScoreDecidesOnceCoverageIsMet) {
+  for (const SummarizationScore score : {SummarizationScore::kObservations, SummarizationScore::kFewestDescriptors}) {
+    SyntheticViMap s = SmallMap(33);
+    std::vector<int64_t> counts;
+    for (const auto& [id, l] : s.map.landmarks()) {
+      if (l.quality != map::LandmarkQuality::kBad && !l.observations.empty()) {
+        counts.push_back(static_cast<int64_t>(l.observations.size()));
+      }
+    }
+    ASSERT_GT(counts.size(), 600u);
+    std::sort(counts.begin(), counts.end());
+    if (score == SummarizationScore::kObservations) std::reverse(counts.begin(), counts.end());
+    const int64_t expected = std::accumulate(counts.begin(), counts.begin() + 600, int64_t{0});
+    SummarizationOptions options;
+    options.keep = 600;
+    options.min_per_keyframe = 0;
+    options.score = score;
+    const SummarizationReport report = SummarizeLandmarks(&s.map, options).value();
+    EXPECT_EQ(report.observations_after, expected) << SummarizationScoreName(score);
+    EXPECT_TRUE(map::CheckConsistency(s.map).ok());
+  }
+  EXPECT_EQ(SummarizationScoreFromName("fewest_descriptors").value(), SummarizationScore::kFewestDescriptors);
+  EXPECT_EQ(SummarizationScoreFromName("observations").value(), SummarizationScore::kObservations);
+  EXPECT_EQ(SummarizationScoreFromName("most").status().message(),
+            "summarize score: expected observations or fewest_descriptors, got 'most'");
 }
 
 TEST(SummarizeLandmarks, ReportsKeyframesThatCannotBeCoveredAndRefusesBadOptions) {
