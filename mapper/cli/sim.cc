@@ -83,7 +83,9 @@ int RunSim(int argc, char** argv) {
       ->add_option("--appearance-change", city.appearance_change,
                    "change of the last session in [0, 1]; session k gets A*k/(N-1)")
       ->capture_default_str();
-  city_cmd->add_option("--route", route, "own: each session its own route, shared: one route")
+  city_cmd
+      ->add_option("--route", route,
+                   "own: each session its own route from a common depot street, shared: one route")
       ->capture_default_str();
   city_cmd->add_option("--threads", city.render.num_threads, "render threads")
       ->capture_default_str();

@@ -1,7 +1,7 @@
 // The rendered city as a feature detector and tracker see it: real EuRoC frames give
 // 1,400-2,500 OpenCV BRISK keypoints at the default threshold, so rendered frames must average
 // at least 800 spread over the image, and consecutive frames must give consistent tracks. Also
-// the sessions' routes overlap partially and the appearance knob swaps surfaces.
+// the appearance knob swaps surfaces. (Routes: route_test.cc.)
 
 #include <gtest/gtest.h>
 
@@ -142,37 +142,6 @@ TEST_F(CityTest, AppearanceChangeSwapsSurfacesAndRelightsButKeepsFeatures) {
   std::vector<cv::KeyPoint> keypoints;
   cv::BRISK::create()->detect(after, keypoints);
   EXPECT_GT(keypoints.size(), 600u);
-}
-
-TEST_F(CityTest, OwnRoutesOverlapPartiallyAndSharedRoutesCoincide) {
-  std::vector<std::set<std::pair<int, int>>> directed(4);
-  for (int s = 0; s < 4; ++s) {
-    const Route r = PlanRoute(*city_, s, RouteMode::kOwn, 80.0, 1.2, 7);
-    EXPECT_GE(r.length_m, 80.0);
-    for (size_t k = 0; k + 1 < r.nodes.size(); ++k)
-      directed[s].insert({r.nodes[k], r.nodes[k + 1]});
-  }
-  int shared = 0, opposite = 0, own = 0;
-  for (int a = 0; a < 4; ++a) {
-    for (const auto& [from, to] : directed[a]) {
-      bool seen_elsewhere = false;
-      for (int b = 0; b < 4; ++b) {
-        if (b == a) continue;
-        shared += directed[b].count({from, to}) > 0;
-        opposite += directed[b].count({to, from}) > 0;
-        seen_elsewhere =
-            seen_elsewhere || directed[b].count({from, to}) || directed[b].count({to, from});
-      }
-      own += !seen_elsewhere;
-    }
-  }
-  EXPECT_GT(shared, 0) << "some streets walked by two sessions in the same direction";
-  EXPECT_GT(opposite, 0) << "some in opposite directions";
-  EXPECT_GT(own, 0) << "and some by one session only";
-  const Route r0 = PlanRoute(*city_, 0, RouteMode::kShared, 80.0, 1.2, 7);
-  const Route r3 = PlanRoute(*city_, 3, RouteMode::kShared, 80.0, 1.4, 7);
-  EXPECT_EQ(r0.nodes, r3.nodes);
-  EXPECT_NEAR((r0.polyline[1] - r3.polyline[1]).norm(), 0.2 * std::sqrt(2.0), 0.25);
 }
 
 }  // namespace
