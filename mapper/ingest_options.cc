@@ -50,6 +50,7 @@ core::Status ReadIngestOptions(core::YamlOptionsReader* reader, IngestOptions* o
   vio.Read("max_keyframes", &v.max_keyframes);
   vio.Read("default_sigma_px", &v.default_sigma_px);
   vio.Read("max_landmarks", &v.landmarks.max_landmarks);
+  vio.Read("max_window_landmarks", &v.landmarks.max_window_landmarks);
   vio.Read("keyframe_min_parallax_px", &v.keyframes.min_parallax_px);
   vio.Read("keyframe_min_shared_ratio", &v.keyframes.min_shared_ratio);
   vio.Read("keyframe_max_interval_s", &v.keyframes.max_interval_s);

@@ -7,6 +7,15 @@
 #include "shared/core/so3.h"
 
 namespace longmap::vio {
+namespace {
+
+// VioResult::covariance: the [dp, dphi, dv] block of the 15-dim state covariance.
+std::optional<Matrix9d> PoseVelocityCovariance(const std::optional<Matrix15d>& P) {
+  if (!P) return std::nullopt;
+  return Matrix9d(P->topLeftCorner<9, 9>());
+}
+
+}  // namespace
 
 core::Status VioOptions::Validate() const {
   const auto bad = [](const std::string& field, double value, const std::string& expected) {
@@ -45,6 +54,9 @@ core::Status VioOptions::Validate() const {
   if (min_tracked_landmarks < 0) return bad("min_tracked_landmarks", min_tracked_landmarks, ">= 0");
   if (max_weak_frames < 1) return bad("max_weak_frames", max_weak_frames, ">= 1");
   if (max_bad_imu_frames < 1) return bad("max_bad_imu_frames", max_bad_imu_frames, ">= 1");
+  if (!(max_reinit_dead_reckoning_s >= 0.0)) {
+    return bad("max_reinit_dead_reckoning_s", max_reinit_dead_reckoning_s, ">= 0");
+  }
   LONGMAP_RETURN_IF_ERROR(keyframes.Validate());
   LONGMAP_RETURN_IF_ERROR(optimizer.Validate());
   LONGMAP_RETURN_IF_ERROR(landmarks.Validate());
@@ -65,7 +77,8 @@ VioEstimator::VioEstimator(const sensors::Rig& rig, const VioOptions& options,
       options_(options),
       clock_(clock),
       window_(std::make_unique<WindowState>()),
-      optimizer_(rig, options.optimizer) {
+      optimizer_(rig, options.optimizer),
+      covariance_(rig, options.optimizer) {
   options_.alignment.estimate_scale = rig_.cameras.size() < 2;
   window_->g_M = GravityM();
 }
@@ -109,6 +122,12 @@ void VioEstimator::PruneImu() {
   if (tracking_ && !window_->frames.empty()) keep_from = window_->frames.back()->t_ns;
   if (!tracking_ && !init_frames_.empty())
     keep_from = std::min(keep_from, init_frames_.front().t_ns);
+  // The gap since tracking was lost, for ContinuityTransform.
+  if (!tracking_ && last_good_ &&
+      last_frame_t_ns_ - last_good_t_ns_ <=
+          core::SecondsToNs(options_.max_reinit_dead_reckoning_s)) {
+    keep_from = std::min(keep_from, last_good_t_ns_);
+  }
   while (imu_.size() > 1 && imu_[1].t_ns <= keep_from) imu_.pop_front();
 }
 
@@ -148,10 +167,19 @@ core::Expected<VioResult> VioEstimator::AddFrame(const FrameObservations& frame)
   return result;
 }
 
-core::SE3 VioEstimator::ContinuityTransform() const {
+core::SE3 VioEstimator::ContinuityTransform(core::TimeNs t_ns) const {
   if (!last_good_) return core::SE3();
-  const double yaw = core::YawOf(last_good_->T_M_I.R());
-  return core::SE3(Eigen::Matrix3d(core::RotationZ(yaw)), last_good_->T_M_I.t());
+  // Where the last good state went meanwhile, by the IMU alone: over a few seconds its drift
+  // (bias and tilt errors, ~0.5 a_err t^2) is far below the distance travelled.
+  NavState s = *last_good_;
+  const bool covered = !imu_.empty() && imu_.front().t_ns <= last_good_t_ns_;
+  if (covered && t_ns > last_good_t_ns_ &&
+      t_ns - last_good_t_ns_ <= core::SecondsToNs(options_.max_reinit_dead_reckoning_s)) {
+    s = Preintegrate(last_good_t_ns_, t_ns, *last_good_).Predict(*last_good_, GravityM());
+  }
+  if (!s.T_M_I.t().allFinite()) s = *last_good_;
+  const double yaw = core::YawOf(s.T_M_I.R());
+  return core::SE3(Eigen::Matrix3d(core::RotationZ(yaw)), s.T_M_I.t());
 }
 
 std::unique_ptr<LinearPrior> VioEstimator::MakeInitialPrior(WindowFrame* frame) const {
@@ -197,7 +225,13 @@ VioResult VioEstimator::Initialize(PendingFrame frame) {
   WindowFrame& newest = *window_->frames.back();
   const int tracked = optimizer_.NumTrackedLandmarks(window_.get(), newest);
   result = MakeResult(newest, tracked);
+  if (options_.compute_covariance) {
+    const core::TimeNs covariance_start = clock_->NowNs();
+    result.covariance = PoseVelocityCovariance(covariance_.OnKeyframe(window_.get()));
+    result.timing.covariance_ms = core::NsToMilliseconds(clock_->NowNs() - covariance_start);
+  }
   last_good_ = newest.State();
+  last_good_t_ns_ = newest.t_ns;
   return result;
 }
 
@@ -230,7 +264,7 @@ bool VioEstimator::TryStaticInit(const PendingFrame& frame) {
   if (motion_px.size() < static_cast<size_t>(options_.min_tracked_landmarks)) return false;
   std::nth_element(motion_px.begin(), motion_px.begin() + motion_px.size() / 2, motion_px.end());
   if (motion_px[motion_px.size() / 2] > options_.max_still_motion_px) return false;
-  const core::SE3 T = ContinuityTransform();
+  const core::SE3 T = ContinuityTransform(frame.t_ns);
   auto kf = std::make_unique<WindowFrame>();
   kf->id = frame.id;
   kf->t_ns = frame.t_ns;
@@ -291,7 +325,7 @@ bool VioEstimator::TryDynamicInit() {
                                                       rig_.imu.gravity_mps2, options_.alignment);
   if (!aligned.ok) return false;
 
-  const core::SE3 T = ContinuityTransform();
+  const core::SE3 T = ContinuityTransform(chosen[0]->t_ns);
   window_->Clear();
   for (int k = 0; k < n; ++k) {
     auto f = std::make_unique<WindowFrame>();
@@ -369,6 +403,8 @@ void VioEstimator::Reset() {
   weak_frames_ = 0;
   bad_imu_frames_ = 0;
   marginalization_pending_ = false;
+  covariance_pending_ = false;
+  covariance_.Reset();
   ++num_resets_;
 }
 
@@ -377,9 +413,20 @@ VioResult VioEstimator::Track(PendingFrame pending) {
   double marginalization_ms = 0.0;
   if (marginalization_pending_) {
     const core::TimeNs marg_start = clock_->NowNs();
+    // Landmarks still observed move to a newer keyframe; only the rest leave with the oldest
+    // (window_landmarks.h says why).
+    HandOverAnchors(rig_, window_.get());
     optimizer_.MarginalizeOldest(window_.get());
     marginalization_pending_ = false;
     marginalization_ms = core::NsToMilliseconds(clock_->NowNs() - marg_start);
+  }
+  // The newest keyframe's marginal, deferred like the marginalization (state_covariance.h).
+  double covariance_ms = 0.0;
+  if (covariance_pending_) {
+    const core::TimeNs covariance_start = clock_->NowNs();
+    covariance_.OnKeyframe(window_.get());
+    covariance_pending_ = false;
+    covariance_ms = core::NsToMilliseconds(clock_->NowNs() - covariance_start);
   }
   WindowFrame* last = window_->frames.back().get();
   auto frame = std::make_unique<WindowFrame>();
@@ -429,13 +476,22 @@ VioResult VioEstimator::Track(PendingFrame pending) {
     TriangulatePendingLandmarks(rig_, options_.landmarks, window_.get());
     result = MakeResult(*current, tracked);
     marginalization_pending_ = window_->NumKeyframes() > options_.max_keyframes;
+    covariance_pending_ = options_.compute_covariance;
   } else {
     result = MakeResult(*current, tracked);
+  }
+  // Until its own marginal (next frame), a keyframe gets the previous one's propagated.
+  if (options_.compute_covariance) {
+    result.covariance = PoseVelocityCovariance(covariance_.OnFrame(*last, *current, GravityM()));
+  }
+  if (!decision.is_keyframe) {
     window_->frames.pop_back();  // with its visual terms; its IMU span restarts at `last`
   }
   last_good_ = result.state;
+  last_good_t_ns_ = result.t_ns;
   result.timing.solve_ms = solve_ms;
   result.timing.marginalization_ms = marginalization_ms;
+  result.timing.covariance_ms = covariance_ms;
   return result;
 }
 

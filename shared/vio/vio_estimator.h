@@ -25,7 +25,8 @@
 // Failure handling: too few tracked landmarks for too long, an implausible speed or bias, or
 // an IMU term whose chi2 stays far beyond its distribution -> the frame is reported kLost, the
 // window is cleared, and initialization starts again. A re-initialization continues from the
-// last good position and yaw, so the trajectory stays in one mission frame.
+// last good position and yaw, carried over the gap on the IMU (max_reinit_dead_reckoning_s), so
+// the trajectory stays in one mission frame.
 
 #include <deque>
 #include <memory>
@@ -38,6 +39,7 @@
 #include "shared/sensors/rig.h"
 #include "shared/vio/initialization.h"
 #include "shared/vio/keyframe_selector.h"
+#include "shared/vio/state_covariance.h"
 #include "shared/vio/vio_types.h"
 #include "shared/vio/visual_bootstrap.h"
 #include "shared/vio/window_landmarks.h"
@@ -52,6 +54,10 @@ struct VioOptions {
   KeyframeOptions keyframes;
   WindowOptimizerOptions optimizer;
   LandmarkOptions landmarks;
+  // VioResult::covariance (state_covariance.h): a window marginal per keyframe, in the frame after
+  // it (~11 ms on a 60 s stereo session; p99 per frame 19.3 -> 22.6 ms). `longmap ingest` needs
+  // none and may skip it.
+  bool compute_covariance = true;
 
   // Initialization.
   StaticInitOptions static_init;
@@ -87,6 +93,11 @@ struct VioOptions {
   double max_accel_bias_mps2 = 3.0;
   double max_imu_chi2 = 500.0;  // chi2 (15 dof) of the newest IMU term counts as bad
   int max_bad_imu_frames = 3;   // consecutive bad frames before tracking is lost
+  // A re-initialization continues from the last good state carried over the gap on the IMU, if
+  // the gap is at most this long; after a longer one, from the last good pose itself (s). After
+  // a 3 s gap at ~1.5 m/s (long_run_test) the new segment was 0.2 m off the mission frame's
+  // truth, 3.8 m from the last good pose itself.
+  double max_reinit_dead_reckoning_s = 5.0;
 
   core::Status Validate() const;
 };
@@ -129,7 +140,8 @@ class VioEstimator {
   bool TryStaticInit(const PendingFrame& frame);
   bool TryDynamicInit();
   // Places states from an initializer in M: the continuation of the last good trajectory.
-  core::SE3 ContinuityTransform() const;
+  // `t_ns`: the time of the initializer's first frame.
+  core::SE3 ContinuityTransform(core::TimeNs t_ns) const;
   std::unique_ptr<LinearPrior> MakeInitialPrior(WindowFrame* frame) const;
 
   VioResult Track(PendingFrame frame);
@@ -142,6 +154,7 @@ class VioEstimator {
   const core::Clock* clock_;
   std::unique_ptr<WindowState> window_;  // heap: parameter blocks keep their addresses on move
   WindowOptimizer optimizer_;
+  StateCovarianceTracker covariance_;
 
   std::deque<sensors::ImuSample> imu_;
   std::deque<PendingFrame> init_frames_;
@@ -153,7 +166,9 @@ class VioEstimator {
   int bad_imu_frames_ = 0;
   int num_resets_ = 0;
   bool marginalization_pending_ = false;  // the oldest keyframe waits for the next frame
+  bool covariance_pending_ = false;       // so does the newest keyframe's marginal
   std::optional<NavState> last_good_;
+  core::TimeNs last_good_t_ns_ = 0;  // the time of last_good_
 };
 
 }  // namespace longmap::vio

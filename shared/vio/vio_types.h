@@ -5,6 +5,7 @@
 // from its FeatureTracker / StereoMatcher output; the simulator fills it from projections.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,6 +48,7 @@ struct VioTiming {
   double total_ms = 0.0;
   double solve_ms = 0.0;
   double marginalization_ms = 0.0;
+  double covariance_ms = 0.0;  // StateCovarianceTracker (state_covariance.h)
 };
 
 struct VioResult {
@@ -59,6 +61,12 @@ struct VioResult {
   int num_landmarks = 0;          // in the window
   int num_keyframes = 0;
   int num_resets = 0;  // reinitializations so far
+  // Marginal covariance of the tracked state's [dp, dphi, dv] (9x9, in that order): dp (m) and dv
+  // (m/s) in M, dphi (rad) the right (body-frame) perturbation R_M_I Exp(dphi) of
+  // pose_manifold.h. Exact on keyframes, IMU-propagated (conservative) between them
+  // (state_covariance.h). nullopt while not tracking, when VioOptions::compute_covariance is
+  // off, or when the window has no full-rank information on the state.
+  std::optional<Matrix9d> covariance;
   VioTiming timing;
 };
 

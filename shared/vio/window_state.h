@@ -7,8 +7,9 @@
 //
 // Invariants: frames are in time order; every frame but possibly the newest is a keyframe; a
 // landmark's anchor is a keyframe of the window; a landmark uses only observations of frames
-// at or after its anchor (observations of older frames went into the prior already, or belong
-// to an earlier landmark of the same track that left with its anchor).
+// at or after its anchor (observations of older frames went into the prior already, belong
+// to an earlier landmark of the same track that left with its anchor, or were dropped when the
+// landmark was handed over to a newer anchor: window_landmarks.h).
 
 #include <cstdint>
 #include <deque>

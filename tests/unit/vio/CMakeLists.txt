@@ -7,5 +7,11 @@ longmap_add_test(vio_test
   factor_jacobians_test.cc imu_preintegration_test.cc initialization_test.cc marginalization_test.cc
   visual_bootstrap_test.cc vio_estimator_test.cc
   LIBS longmap::vio longmap_vio_synthetic)
+longmap_add_test(vio_covariance_test state_covariance_test.cc
+  LIBS longmap::vio longmap_vio_synthetic)
 longmap_add_test(vio_frontend_test visual_frontend_test.cc ../features/textured_scene.cc
   LIBS longmap::vio opencv_imgproc)
+# Long runs, landmark starvation and nuisances (few features, blur, lighting).
+longmap_add_test(vio_robustness_test landmark_budget_test.cc long_run_test.cc rendered_nuisance_test.cc
+  corridor_scene.cc
+  LIBS longmap::vio longmap::sim longmap_vio_synthetic)
