@@ -7,7 +7,7 @@ add_subdirectory(dds)
 
 longmap_add_library(daemon_core
   SOURCES daemon_options.cc latency_stats.cc t_g_m_fusion.cc daemon_report.cc
-          localization_stage.cc thread_setup.cc
+          localization_stage.cc thread_setup.cc odom_covariance.cc
   DEPS longmap::core longmap::sensors longmap::features longmap::vio longmap::loc
        nlohmann_json::nlohmann_json Threads::Threads)
 

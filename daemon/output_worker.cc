@@ -1,6 +1,7 @@
 #include "daemon/output_worker.h"
 
 #include "daemon/ipc.h"
+#include "daemon/odom_covariance.h"
 #include "shared/core/log.h"
 
 namespace longmap::daemon {
@@ -158,9 +159,18 @@ void OutputWorker::HandleOdometry(const OdometryMsg& msg) {
   odom.frame_id = options_.topics.odom_frame;
   odom.child_frame_id = options_.topics.body_frame;
   odom.pose = T_M_I;
-  // The twist is in the body frame: v_I = R_M_I^T v_M. The estimator exports no covariance yet,
-  // so both covariances stay 0 ("unknown" by ROS convention).
-  odom.linear_mps = T_M_I.q().conjugate() * Eigen::Vector3d(msg.v_M[0], msg.v_M[1], msg.v_M[2]);
+  // The twist is in the body frame: v_I = R_M_I^T v_M. The covariances are the estimator's in
+  // ROS's convention (odom_covariance.h: pose in odom, linear twist in the body, angular rate
+  // not provided: -1); without one (VIO's compute_covariance off, or a window without full-rank
+  // information) both stay 0, "unknown" by ROS convention.
+  const Eigen::Vector3d v_M(msg.v_M[0], msg.v_M[1], msg.v_M[2]);
+  odom.linear_mps = T_M_I.q().conjugate() * v_M;
+  if (msg.has_covariance) {
+    const RosOdometryCovariance covariance =
+        ToRosOdometryCovariance(UnpackCovariance(msg.covariance), T_M_I, v_M);
+    odom.pose_covariance = covariance.pose;
+    odom.twist_covariance = covariance.twist;
+  }
   const core::Status odom_written = odom_writer_->Write(odom);
   if (!odom_written.ok()) LONGMAP_LOG_WARN("{}", odom_written.ToString());
 }

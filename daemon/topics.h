@@ -86,6 +86,10 @@ struct OdometryMsg {
   double accel_bias[3];
   double frontend_ms;   // feature tracking + stereo matching
   double estimator_ms;  // VioEstimator::AddFrame
+  // vio::VioResult::covariance: 9x9 over [dp (M), dphi (body, R_M_I Exp(dphi)), dv (M)], its
+  // upper triangle row-major (odom_covariance.h packs and converts it). Valid if has_covariance.
+  uint8_t has_covariance;
+  double covariance[45];
 };
 
 // A frame chosen for a localization query: its tracked features, its odometry pose and a copy of

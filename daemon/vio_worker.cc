@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "daemon/ipc.h"
+#include "daemon/odom_covariance.h"
 #include "shared/core/log.h"
 
 namespace longmap::daemon {
@@ -149,6 +150,8 @@ void VioWorker::ProcessFrame(const FrameMsg& frame, int64_t taken_ns) {
     odometry.num_tracked = result->num_tracked_landmarks;
     odometry.num_resets = result->num_resets;
     StorePose(result->state.T_M_I, odometry.q_M_I, odometry.p_M_I);
+    odometry.has_covariance = result->covariance.has_value() ? 1 : 0;
+    if (result->covariance) PackCovariance(*result->covariance, odometry.covariance);
     if (result->status == vio::VioStatus::kTracking) {
       frontend_->SetGyroBias(result->state.gyro_bias);  // for the next frame's prediction
     }

@@ -51,7 +51,13 @@ namespace longmap::mapper {
 struct IngestOptions {
   bool use_stereo = true;  // false: camera 0 alone (mono VIO), even on a stereo dataset
   vio::VisualFrontendOptions frontend;
-  vio::VioOptions vio;
+  // The map keeps no per-frame state covariance, so ingest does not compute one (it costs ~11 ms
+  // per keyframe; the daemon needs it for rt/longmap/odom).
+  vio::VioOptions vio = [] {
+    vio::VioOptions o;
+    o.compute_covariance = false;
+    return o;
+  }();
   features::BriskDescriberOptions brisk;
   TrackLandmarkOptions landmarks;
   double max_ground_truth_gap_s = 0.05;  // ground truth is interpolated between two poses at
