@@ -173,6 +173,9 @@ void VioWorker::ProcessFrame(const FrameMsg& frame, int64_t taken_ns) {
   stats_->frames_processed.fetch_add(1, std::memory_order_release);
 
   if (result && result->status == vio::VioStatus::kTracking) PublishKeyframe(frame, *result);
+  // A keyframe's deferred marginalization and covariance, in the gap before the next frame
+  // rather than in the next frame's latency (vio_estimator.h).
+  estimator_.RunPendingWork();
 }
 
 void VioWorker::PublishKeyframe(const FrameMsg& frame, const vio::VioResult& result) {

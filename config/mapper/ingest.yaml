@@ -24,8 +24,8 @@ features:                    # front end (shared/features, shared/vio/visual_fro
 vio:                         # estimator (shared/vio/vio_estimator.h)
   max_keyframes: 10          # keyframes in the sliding window
   default_sigma_px: 1.0      # pixel noise of an observation (px)
-  max_landmarks: 300         # initialized landmarks the newest frame tracks; beyond it no new ones
-  max_window_landmarks: 600  # all initialized landmarks of the window, ended tracks included
+  max_landmarks: 200         # initialized landmarks the newest frame tracks; beyond it no new ones
+  max_window_landmarks: 400  # all initialized landmarks of the window, ended tracks included
   keyframe_min_parallax_px: 12.0   # rotation-compensated parallax that makes a keyframe (px)
   keyframe_min_shared_ratio: 0.75  # fraction of the last keyframe's tracks still seen
   keyframe_max_interval_s: 0.5     # longest time between keyframes (s)

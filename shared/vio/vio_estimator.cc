@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "shared/core/so3.h"
 
@@ -404,30 +405,36 @@ void VioEstimator::Reset() {
   bad_imu_frames_ = 0;
   marginalization_pending_ = false;
   covariance_pending_ = false;
+  pending_marginalization_ms_ = 0.0;
+  pending_covariance_ms_ = 0.0;
   covariance_.Reset();
   ++num_resets_;
 }
 
-VioResult VioEstimator::Track(PendingFrame pending) {
-  // The marginalization the last keyframe left for this frame (the class comment says why).
-  double marginalization_ms = 0.0;
+void VioEstimator::RunPendingWork() {
   if (marginalization_pending_) {
-    const core::TimeNs marg_start = clock_->NowNs();
+    const core::TimeNs start_ns = clock_->NowNs();
     // Landmarks still observed move to a newer keyframe; only the rest leave with the oldest
     // (window_landmarks.h says why).
     HandOverAnchors(rig_, window_.get());
     optimizer_.MarginalizeOldest(window_.get());
     marginalization_pending_ = false;
-    marginalization_ms = core::NsToMilliseconds(clock_->NowNs() - marg_start);
+    pending_marginalization_ms_ += core::NsToMilliseconds(clock_->NowNs() - start_ns);
   }
-  // The newest keyframe's marginal, deferred like the marginalization (state_covariance.h).
-  double covariance_ms = 0.0;
+  // The newest keyframe's marginal (state_covariance.h).
   if (covariance_pending_) {
-    const core::TimeNs covariance_start = clock_->NowNs();
+    const core::TimeNs start_ns = clock_->NowNs();
     covariance_.OnKeyframe(window_.get());
     covariance_pending_ = false;
-    covariance_ms = core::NsToMilliseconds(clock_->NowNs() - covariance_start);
+    pending_covariance_ms_ += core::NsToMilliseconds(clock_->NowNs() - start_ns);
   }
+}
+
+VioResult VioEstimator::Track(PendingFrame pending) {
+  // The work the last keyframe left for this frame, unless the caller ran it already.
+  RunPendingWork();
+  const double marginalization_ms = std::exchange(pending_marginalization_ms_, 0.0);
+  const double covariance_ms = std::exchange(pending_covariance_ms_, 0.0);
   WindowFrame* last = window_->frames.back().get();
   auto frame = std::make_unique<WindowFrame>();
   frame->id = pending.id;

@@ -113,6 +113,12 @@ class VioEstimator {
   // One result per frame; an error only for malformed input (camera count, track id 0,
   // non-finite pixel, time not after the previous frame).
   core::Expected<VioResult> AddFrame(const FrameObservations& frame);
+  // The work a keyframe leaves for later (the marginalization of the oldest keyframe and the new
+  // keyframe's marginal covariance: the class comment says why it waits). AddFrame runs it first
+  // if it is still pending; a real-time caller runs it right after publishing a keyframe's
+  // result, in the gap before the next frame, so no frame's latency carries it. Its times are
+  // reported in the next frame's VioTiming.
+  void RunPendingWork();
 
   VioStatus status() const { return tracking_ ? VioStatus::kTracking : VioStatus::kInitializing; }
   const WindowState& window() const { return *window_; }
@@ -167,6 +173,8 @@ class VioEstimator {
   int num_resets_ = 0;
   bool marginalization_pending_ = false;  // the oldest keyframe waits for the next frame
   bool covariance_pending_ = false;       // so does the newest keyframe's marginal
+  double pending_marginalization_ms_ = 0.0;  // RunPendingWork's, for the next frame's timing
+  double pending_covariance_ms_ = 0.0;
   std::optional<NavState> last_good_;
   core::TimeNs last_good_t_ns_ = 0;  // the time of last_good_
 };

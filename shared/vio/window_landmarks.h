@@ -23,11 +23,12 @@
 //     still leaves with its anchor, into the prior: handing those over too kept ~1800 landmarks
 //     in the window and lost the information of their oldest observation for nothing.
 // Measured with vio_bench --dataset on out/shared5/session_00 / _01 (60 s sim city stereo, one
-// core), before -> after: tracked landmarks per frame mean 154 -> 233 / 146 -> 230, frames
-// under 100 tracked 272 -> 3 / 302 -> 6; ATE 0.051 -> 0.075 % / 0.097 -> 0.081 % of the
-// distance; ms per frame p50 6.3 -> 6.4 / 6.1 -> 6.4, p99 22.5 -> 23.1 / 19.3 -> 23.8. A
-// budget of 400 / 800 tracked more (mean ~300) at a p99 of 33 ms. On the 40 s straight
-// corridor of landmark_budget_test: min tracked 0 -> 276, ATE 0.078 -> 0.051 %.
+// core), the old rule -> budgets 300 / 600: tracked landmarks per frame mean 154 -> 233 / 146 ->
+// 230, frames under 100 tracked 272 -> 3 / 302 -> 6, ms per frame p99 22.5 -> 23.1 / 19.3 ->
+// 23.8, but longmapd's frame-to-pose p99 rose to 27-29 ms. The defaults, 200 / 400, keep
+// session_01 at mean 153, 77 frames under 100, p99 16.0 ms (ATE 0.083 %), and longmapd at p99
+// 21-23 ms; 250 / 400: mean 160, p99 18.9 ms; 400 / 800: mean ~300, p99 ~33 ms. On the 40 s
+// straight corridor of landmark_budget_test: min tracked 0 -> 182 of 200.
 
 #include "shared/core/status.h"
 #include "shared/sensors/rig.h"
@@ -41,9 +42,9 @@ struct LandmarkOptions {
                               /*max_distance_m=*/100.0, /*max_ray_error_deg=*/0.5};
   TriangulationOptions motion{/*min_parallax_deg=*/1.0, /*min_distance_m=*/0.1,
                               /*max_distance_m=*/100.0, /*max_ray_error_deg=*/0.5};
-  int max_landmarks = 300;         // initialized landmarks the newest frame observes; at it, no new
+  int max_landmarks = 200;         // initialized landmarks the newest frame observes; at it, no new
                                    // ones are initialized (count; see the file comment)
-  int max_window_landmarks = 600;  // all initialized landmarks of the window, ended tracks
+  int max_window_landmarks = 400;  // all initialized landmarks of the window, ended tracks
                                    // included: bounds the keyframe solve (count)
 
   core::Status Validate() const;

@@ -80,6 +80,10 @@ bool ApplySetting(const std::string& setting, vio::VisualFrontendOptions* fronte
     options->optimizer.max_newest_only_iterations = int_value;
   } else if (key == "max_landmarks") {
     options->landmarks.max_landmarks = int_value;
+  } else if (key == "max_window_landmarks") {
+    options->landmarks.max_window_landmarks = int_value;
+  } else if (key == "compute_covariance") {
+    options->compute_covariance = int_value != 0;
   } else if (key == "max_keyframes") {
     options->max_keyframes = int_value;
   } else if (key == "klt_window_size_px") {
