@@ -209,17 +209,10 @@ Scene MakeCorridorScene(const CorridorOptions& o) {
       const uint64_t track = track_of[i];
       for (int c = 0; c < num_cams; ++c) {
         if (!seen[c][i]) continue;
-        FeatureObservation obs;
-        obs.track_id = track;
-        obs.uv_px = uv[c][i] + o.pixel_sigma * Eigen::Vector2d(normal(rng), normal(rng));
-        obs.sigma_px = o.pixel_sigma;
-        frame.observations.cameras[c].push_back(obs);
+        AddNoisyObservation(track, uv[c][i], o.pixel_sigma, &normal, &rng, &frame.observations.cameras[c]);
       }
     }
-    for (auto& cam : frame.observations.cameras) {
-      std::sort(cam.begin(), cam.end(),
-                [](const auto& a, const auto& b) { return a.track_id < b.track_id; });
-    }
+    SortByTrack(&frame.observations);
     scene.frames.push_back(std::move(frame));
   }
   return scene;

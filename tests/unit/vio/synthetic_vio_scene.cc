@@ -217,21 +217,30 @@ Scene MakeScene(const SceneOptions& o) {
             continue;
           }
         }
-        FeatureObservation obs;
-        obs.track_id = track;
-        obs.uv_px = uv + o.pixel_sigma * Eigen::Vector2d(normal(rng), normal(rng));
-        obs.sigma_px = o.pixel_sigma;
-        frame.observations.cameras[c].push_back(obs);
+        AddNoisyObservation(track, uv, o.pixel_sigma, &normal, &rng, &frame.observations.cameras[c]);
       }
     }
-    // A deterministic order (unordered_map iteration is not portable across libraries).
-    for (auto& cam : frame.observations.cameras) {
-      std::sort(cam.begin(), cam.end(),
-                [](const auto& a, const auto& b) { return a.track_id < b.track_id; });
-    }
+    SortByTrack(&frame.observations);
     scene.frames.push_back(std::move(frame));
   }
   return scene;
+}
+
+void AddNoisyObservation(uint64_t track_id, const Eigen::Vector2d& uv_px, double sigma_px,
+                         std::normal_distribution<double>* normal, std::mt19937* rng,
+                         std::vector<FeatureObservation>* camera) {
+  FeatureObservation obs;
+  obs.track_id = track_id;
+  obs.uv_px = uv_px + sigma_px * Eigen::Vector2d((*normal)(*rng), (*normal)(*rng));
+  obs.sigma_px = sigma_px;
+  camera->push_back(obs);
+}
+
+void SortByTrack(FrameObservations* frame) {
+  for (auto& camera : frame->cameras) {
+    std::sort(camera.begin(), camera.end(),
+              [](const FeatureObservation& a, const FeatureObservation& b) { return a.track_id < b.track_id; });
+  }
 }
 
 double PathLength(const Scene& scene) {

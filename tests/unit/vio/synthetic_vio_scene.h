@@ -62,4 +62,12 @@ Scene MakeScene(const SceneOptions& options);
 // Distance travelled over the frames (m).
 double PathLength(const Scene& scene);
 
+// What the imitated front ends deliver: the pixel `uv_px` of track `track_id` with Gaussian noise
+// of `sigma_px` (px), appended to `camera`.
+void AddNoisyObservation(uint64_t track_id, const Eigen::Vector2d& uv_px, double sigma_px,
+                         std::normal_distribution<double>* normal, std::mt19937* rng,
+                         std::vector<FeatureObservation>* camera);
+// A deterministic order: by track id (unordered_map iteration is not portable across libraries).
+void SortByTrack(FrameObservations* frame);
+
 }  // namespace longmap::vio::testing
