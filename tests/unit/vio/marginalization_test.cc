@@ -10,10 +10,13 @@
 #include "shared/vio/imu_factor.h"
 #include "shared/vio/pose_manifold.h"
 #include "shared/vio/reprojection_factor.h"
+#include "tests/unit/vio/synthetic_vio_scene.h"
 #include "tests/testing/jacobian_check.h"
 
 namespace longmap::vio {
 namespace {
+
+using testing::RandomGaussianMatrix;
 
 // r = sum_k A_k x_k - c over Euclidean blocks: a linear-Gaussian problem, where marginalization
 // is exact.
@@ -41,35 +44,26 @@ class LinearCost final : public ceres::CostFunction {
   Eigen::VectorXd c_;
 };
 
-Eigen::MatrixXd RandomMatrix(int rows, int cols, std::mt19937* rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::MatrixXd m(rows, cols);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) m(r, c) = n(*rng);
-  }
-  return m;
-}
-
 TEST(Marginalizer, LinearProblemKeepsTheFullSolution) {
   // Blocks a (3), b (2), c (4), d (1), e (1): marginalize a, d and e (scalars, eliminated by the
   // diagonal path: no term joins d and e). For a linear problem the prior is exact, so solving
   // the reduced problem (prior + terms on b, c only) must give the full problem's b and c.
   std::mt19937 rng(21);
   std::vector<double> a(3, 0.3), b(2, -0.2), c(4, 0.1), d(1, 0.5), e(1, -0.5);
-  const Eigen::VectorXd r3 = RandomMatrix(3, 1, &rng), r4 = RandomMatrix(4, 1, &rng);
+  const Eigen::VectorXd r3 = RandomGaussianMatrix(3, 1, &rng), r4 = RandomGaussianMatrix(4, 1, &rng);
   std::vector<std::unique_ptr<LinearCost>> costs;
   costs.push_back(std::make_unique<LinearCost>(
-      std::vector<Eigen::MatrixXd>{RandomMatrix(4, 3, &rng), RandomMatrix(4, 2, &rng)}, r4));
+      std::vector<Eigen::MatrixXd>{RandomGaussianMatrix(4, 3, &rng), RandomGaussianMatrix(4, 2, &rng)}, r4));
   costs.push_back(std::make_unique<LinearCost>(
-      std::vector<Eigen::MatrixXd>{RandomMatrix(3, 3, &rng), RandomMatrix(3, 1, &rng),
-                                   RandomMatrix(3, 4, &rng)},
+      std::vector<Eigen::MatrixXd>{RandomGaussianMatrix(3, 3, &rng), RandomGaussianMatrix(3, 1, &rng),
+                                   RandomGaussianMatrix(3, 4, &rng)},
       r3));
   costs.push_back(std::make_unique<LinearCost>(
-      std::vector<Eigen::MatrixXd>{RandomMatrix(3, 1, &rng), RandomMatrix(3, 2, &rng)}, r3));
+      std::vector<Eigen::MatrixXd>{RandomGaussianMatrix(3, 1, &rng), RandomGaussianMatrix(3, 2, &rng)}, r3));
   costs.push_back(std::make_unique<LinearCost>(
-      std::vector<Eigen::MatrixXd>{RandomMatrix(4, 2, &rng), RandomMatrix(4, 4, &rng)}, r4));
+      std::vector<Eigen::MatrixXd>{RandomGaussianMatrix(4, 2, &rng), RandomGaussianMatrix(4, 4, &rng)}, r4));
   costs.push_back(
-      std::make_unique<LinearCost>(std::vector<Eigen::MatrixXd>{RandomMatrix(4, 4, &rng)}, r4));
+      std::make_unique<LinearCost>(std::vector<Eigen::MatrixXd>{RandomGaussianMatrix(4, 4, &rng)}, r4));
   const std::vector<std::vector<StateBlock>> blocks = {
       {{a.data(), false, 3}, {b.data(), false, 2}},
       {{a.data(), false, 3}, {d.data(), false, 1}, {c.data(), false, 4}},
@@ -154,8 +148,8 @@ TEST(Marginalizer, PriorIsTheDenseSchurComplementOfANonlinearProblem) {
   costs.push_back(std::make_unique<ImuFactor>(pre, Eigen::Vector3d(0, 0, -9.81)));
   blocks.push_back({P0, S0, P1, S1});
   costs.push_back(std::make_unique<LinearPrior>(std::vector<StateBlock>{P0, S0},
-                                                Eigen::MatrixXd(RandomMatrix(15, 15, &rng)),
-                                                Eigen::VectorXd(RandomMatrix(15, 1, &rng))));
+                                                Eigen::MatrixXd(RandomGaussianMatrix(15, 15, &rng)),
+                                                Eigen::VectorXd(RandomGaussianMatrix(15, 1, &rng))));
   blocks.push_back({P0, S0});
   for (int l = 0; l < 3; ++l) {
     AnchoredObservation obs;
@@ -211,7 +205,7 @@ TEST(Marginalizer, PriorIsTheDenseSchurComplementOfANonlinearProblem) {
       const StateBlock& blk = blocks[k][i];
       size_t o = 0;
       while (order[o].data != blk.data) ++o;
-      const testing::VectorFunction f = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
+      const longmap::testing::VectorFunction f = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
         std::vector<double> moved(blk.data, blk.data + blk.size);
         if (blk.is_pose) {
           manifold.Plus(blk.data, d.data(), moved.data());
@@ -223,7 +217,7 @@ TEST(Marginalizer, PriorIsTheDenseSchurComplementOfANonlinearProblem) {
         return evaluate(p);
       };
       J.middleCols(offsets[o], blk.tangent_size()) =
-          testing::NumericJacobian(f, Eigen::VectorXd::Zero(blk.tangent_size()));
+          longmap::testing::NumericJacobian(f, Eigen::VectorXd::Zero(blk.tangent_size()));
     }
     if (k >= 2) {
       double rho3[3];

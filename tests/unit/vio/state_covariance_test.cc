@@ -18,14 +18,7 @@
 namespace longmap::vio {
 namespace {
 
-Eigen::MatrixXd RandomMatrix(int rows, int cols, std::mt19937* rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::MatrixXd m(rows, cols);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) m(r, c) = n(*rng);
-  }
-  return m;
-}
+using testing::RandomGaussianMatrix;
 
 // A linear-Gaussian term over some blocks: a LinearPrior evaluated at its own linearization
 // point has the tangent Jacobian J exactly (Log of the identity rotation has Jr^-1 = I).
@@ -63,7 +56,7 @@ TEST(MarginalCovariance, EqualsTheBlockOfTheFullHessiansInverse) {
       term_block_list.push_back(blocks[i]);
     }
     const int rows = cols + 2;  // each term alone of full rank on its blocks
-    const Eigen::MatrixXd J = RandomMatrix(rows, cols, &rng);
+    const Eigen::MatrixXd J = RandomGaussianMatrix(rows, cols, &rng);
     int c = 0;
     for (int i : indices) {
       int d = 0;
@@ -76,7 +69,7 @@ TEST(MarginalCovariance, EqualsTheBlockOfTheFullHessiansInverse) {
       c += blocks[i].tangent_size();
     }
     terms.push_back(
-        {std::make_unique<LinearPrior>(term_block_list, J, RandomMatrix(rows, 1, &rng)), indices});
+        {std::make_unique<LinearPrior>(term_block_list, J, RandomGaussianMatrix(rows, 1, &rng)), indices});
   }
   Marginalizer marginalizer;
   for (const LinearTerm& t : terms) {
@@ -239,7 +232,7 @@ TEST(PropagateStateCovariance, StateUncertaintyFollowsTheLinearizedPrediction) {
   const Eigen::MatrixXd F =
       longmap::testing::NumericJacobian(predict, Eigen::VectorXd::Zero(15), 1e-6);
   std::mt19937 rng(11);
-  const Eigen::MatrixXd A = RandomMatrix(15, 15, &rng);
+  const Eigen::MatrixXd A = RandomGaussianMatrix(15, 15, &rng);
   const Matrix15d P_i = 1e-3 * A * A.transpose() + 1e-4 * Matrix15d::Identity();
   const Matrix15d delta = PropagateStateCovariance(P_i, pre, i, j, g) -
                           PropagateStateCovariance(Matrix15d::Zero(), pre, i, j, g);

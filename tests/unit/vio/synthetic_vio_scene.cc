@@ -236,6 +236,15 @@ void AddNoisyObservation(uint64_t track_id, const Eigen::Vector2d& uv_px, double
   camera->push_back(obs);
 }
 
+Eigen::MatrixXd RandomGaussianMatrix(int rows, int cols, std::mt19937* rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::MatrixXd m(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) m(r, c) = n(*rng);
+  }
+  return m;
+}
+
 void SortByTrack(FrameObservations* frame) {
   for (auto& camera : frame->cameras) {
     std::sort(camera.begin(), camera.end(),

@@ -67,6 +67,9 @@ double PathLength(const Scene& scene);
 void AddNoisyObservation(uint64_t track_id, const Eigen::Vector2d& uv_px, double sigma_px,
                          std::normal_distribution<double>* normal, std::mt19937* rng,
                          std::vector<FeatureObservation>* camera);
+// rows x cols of independent standard normal entries (row-major draw order).
+Eigen::MatrixXd RandomGaussianMatrix(int rows, int cols, std::mt19937* rng);
+
 // A deterministic order: by track id (unordered_map iteration is not portable across libraries).
 void SortByTrack(FrameObservations* frame);
 
