@@ -25,7 +25,7 @@ constexpr double kMinRelativeEigenvalue = 1e-12;
 
 }  // namespace
 
-void StackedReprojection::Clear() {
+void StackedReprojection::Reset() {
   factors_.clear();
   losses_.clear();
   set_num_residuals(0);
@@ -115,18 +115,8 @@ Matrix15d PropagateStateCovariance(const Matrix15d& P_i, const ImuPreintegration
 
 StateCovarianceTracker::StateCovarianceTracker(const sensors::Rig& rig,
                                                const WindowOptimizerOptions& options)
-    : rig_(rig), options_(options) {
+    : rig_(rig), options_(options), losses_(options.huber_px) {
   options_.marginalization.min_eigenvalue = kMinRelativeEigenvalue;
-}
-
-const ceres::LossFunction* StateCovarianceTracker::LossFor(double sigma_px) {
-  for (size_t k = 0; k < loss_sigmas_px_.size(); ++k) {
-    if (loss_sigmas_px_[k] == sigma_px) return losses_[k].get();
-  }
-  // As the window optimizer's: the residual is whitened by sigma, so Huber's threshold is too.
-  loss_sigmas_px_.push_back(sigma_px);
-  losses_.push_back(std::make_unique<ceres::HuberLoss>(options_.huber_px / sigma_px));
-  return losses_.back().get();
 }
 
 std::optional<Matrix15d> StateCovarianceTracker::OnKeyframe(WindowState* state) {
@@ -162,9 +152,9 @@ std::optional<Matrix15d> StateCovarianceTracker::OnKeyframe(WindowState* state) 
   // dimensions squared) cost 100-300 ms per keyframe.
   std::map<int64_t, Marginalizer> by_anchor;
   std::map<int64_t, std::vector<double*>> rhos_by_anchor;
-  size_t used_reprojection = 0;
-  size_t used_same_frame = 0;
-  size_t used_stacked = 0;
+  reprojection_factors_.ReleaseAll();
+  same_frame_factors_.ReleaseAll();
+  stacked_terms_.ReleaseAll();
   for (auto& [track, l] : state->landmarks) {
     if (!l.initialized) continue;
     WindowFrame* anchor = state->FindFrame(l.anchor_frame_id);
@@ -184,32 +174,19 @@ std::optional<Matrix15d> StateCovarianceTracker::OnKeyframe(WindowState* state) 
     ForEachProjectingObservation(
         rig_, state, l, /*frame_id=*/-1,
         [&](WindowFrame* f, int /*camera*/, const AnchoredObservation& obs, const Eigen::Vector2d& /*r*/) {
-          const ceres::LossFunction* loss = LossFor(obs.sigma_px);
+          const ceres::LossFunction* loss = losses_.For(obs.sigma_px);
           has_term = true;
           if (f == anchor) {
-            if (used_same_frame == same_frame_factors_.size()) {
-              same_frame_factors_.push_back(std::make_unique<SameFrameReprojectionFactor>(obs));
-            } else {
-              same_frame_factors_[used_same_frame]->Reset(obs);
-            }
-            group.AddTerm(same_frame_factors_[used_same_frame++].get(), loss, {l.InverseDistanceBlock()});
+            group.AddTerm(same_frame_factors_.Acquire(obs), loss, {l.InverseDistanceBlock()});
             return;
           }
-          if (used_reprojection == reprojection_factors_.size()) {
-            reprojection_factors_.push_back(std::make_unique<ReprojectionFactor>(obs));
-          } else {
-            reprojection_factors_[used_reprojection]->Reset(obs);
-          }
+          const ReprojectionFactor* factor = reprojection_factors_.Acquire(obs);
           if (f != stacked_frame) {
             flush();
-            if (used_stacked == stacked_terms_.size()) {
-              stacked_terms_.push_back(std::make_unique<StackedReprojection>());
-            }
-            stacked = stacked_terms_[used_stacked++].get();
-            stacked->Clear();
+            stacked = stacked_terms_.Acquire();
             stacked_frame = f;
           }
-          stacked->Add(reprojection_factors_[used_reprojection++].get(), loss);
+          stacked->Add(factor, loss);
         });
     flush();
     if (has_term) rhos_by_anchor[l.anchor_frame_id].push_back(&l.inverse_distance);

@@ -48,6 +48,7 @@
 #include "shared/vio/imu_preintegration.h"
 #include "shared/vio/marginalization.h"
 #include "shared/vio/reprojection_factor.h"
+#include "shared/vio/window_observations.h"
 #include "shared/vio/window_optimizer.h"
 #include "shared/vio/window_state.h"
 
@@ -79,8 +80,8 @@ Matrix15d PropagateStateCovariance(const Matrix15d& P_i, const ImuPreintegration
 // owned.
 class StackedReprojection final : public ceres::CostFunction {
  public:
-  StackedReprojection() { Clear(); }
-  void Clear();
+  StackedReprojection() { Reset(); }
+  void Reset();  // no views
   void Add(const ReprojectionFactor* factor, const ceres::LossFunction* loss);
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
@@ -106,18 +107,15 @@ class StateCovarianceTracker {
   void Reset() { keyframe_covariance_.reset(); }
 
  private:
-  const ceres::LossFunction* LossFor(double sigma_px);
-
   sensors::Rig rig_;
   WindowOptimizerOptions options_;
   std::optional<Matrix15d> keyframe_covariance_;
   int64_t keyframe_id_ = 0;  // the frame keyframe_covariance_ belongs to
-  std::vector<std::unique_ptr<ceres::LossFunction>> losses_;  // Huber, one per pixel sigma
-  std::vector<double> loss_sigmas_px_;
-  // Factors reused across keyframes, as the window optimizer's pools (thousands per keyframe).
-  std::vector<std::unique_ptr<ReprojectionFactor>> reprojection_factors_;
-  std::vector<std::unique_ptr<SameFrameReprojectionFactor>> same_frame_factors_;
-  std::vector<std::unique_ptr<StackedReprojection>> stacked_terms_;
+  WhitenedHuberLosses losses_;
+  // Factors reused across keyframes, as the window optimizer's (thousands per keyframe).
+  FactorPool<ReprojectionFactor> reprojection_factors_;
+  FactorPool<SameFrameReprojectionFactor> same_frame_factors_;
+  FactorPool<StackedReprojection> stacked_terms_;
 };
 
 }  // namespace longmap::vio

@@ -1,9 +1,15 @@
 #pragma once
 
 // The window's reprojection terms as the window optimizer builds them, for everything that must
-// see the same terms (the optimizer, the state covariance).
+// see the same terms (the optimizer, the state covariance): which observations, with which
+// robust loss, from factors kept in pools.
 
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <ceres/loss_function.h>
 
 #include "shared/core/check.h"
 #include "shared/sensors/rig.h"
@@ -42,5 +48,45 @@ inline void ForEachProjectingObservation(const sensors::Rig& rig, WindowState* s
     }
   }
 }
+
+// Huber losses for whitened reprojection residuals, one per pixel sigma: the residual is
+// whitened by sigma, so the threshold in its units is huber_px / sigma.
+class WhitenedHuberLosses {
+ public:
+  explicit WhitenedHuberLosses(double huber_px) : huber_px_(huber_px) {}
+  const ceres::LossFunction* For(double sigma_px) {
+    std::unique_ptr<ceres::LossFunction>& loss = losses_[sigma_px];
+    if (!loss) loss = std::make_unique<ceres::HuberLoss>(huber_px_ / sigma_px);
+    return loss.get();
+  }
+
+ private:
+  double huber_px_;
+  std::map<double, std::unique_ptr<ceres::LossFunction>> losses_;
+};
+
+// Factors reused across builds: a keyframe solve has ~8000 visual terms, and allocating and
+// freeing a factor for each on every solve was measurable malloc churn. Acquire(args) re-targets
+// the next free factor (Factor::Reset(args)) or makes one (Factor(args)); ReleaseAll hands them
+// all back, so factors of one build are valid until the next build starts (Ceres and the
+// Marginalizer use them only during the call).
+template <typename Factor>
+class FactorPool {
+ public:
+  template <typename... Args>
+  Factor* Acquire(const Args&... args) {
+    if (used_ == factors_.size()) {
+      factors_.push_back(std::make_unique<Factor>(args...));
+    } else {
+      factors_[used_]->Reset(args...);
+    }
+    return factors_[used_++].get();
+  }
+  void ReleaseAll() { used_ = 0; }
+
+ private:
+  std::vector<std::unique_ptr<Factor>> factors_;
+  size_t used_ = 0;
+};
 
 }  // namespace longmap::vio

@@ -42,14 +42,7 @@ core::Status WindowOptimizerOptions::Validate() const {
 }
 
 WindowOptimizer::WindowOptimizer(const sensors::Rig& rig, const WindowOptimizerOptions& options)
-    : rig_(rig), options_(options) {}
-
-const ceres::LossFunction* WindowOptimizer::LossFor(double sigma_px) {
-  auto& loss = losses_[sigma_px];
-  // The residual is whitened by sigma, so the threshold in its units is huber_px / sigma.
-  if (!loss) loss = std::make_unique<ceres::HuberLoss>(options_.huber_px / sigma_px);
-  return loss.get();
-}
+    : rig_(rig), options_(options), losses_(options.huber_px) {}
 
 void WindowOptimizer::RefreshPreintegrations(WindowState* state) const {
   for (size_t k = 1; k < state->frames.size(); ++k) {
@@ -96,7 +89,7 @@ void WindowOptimizer::AddVisualTerms(WindowState* state, Landmark* l, int64_t fr
           t.blocks = {anchor->PoseStateBlock(), f->PoseStateBlock(), l->InverseDistanceBlock()};
           t.num_blocks = 3;
         }
-        t.loss = LossFor(obs.sigma_px);
+        t.loss = losses_.For(obs.sigma_px);
         t.visual = true;
         terms->push_back(std::move(t));
       });

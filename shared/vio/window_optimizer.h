@@ -19,6 +19,7 @@
 #include "shared/vio/marginalization.h"
 #include "shared/vio/pose_manifold.h"
 #include "shared/vio/reprojection_factor.h"
+#include "shared/vio/window_observations.h"
 #include "shared/vio/window_state.h"
 
 namespace longmap::vio {
@@ -88,28 +89,6 @@ class WindowOptimizer {
     bool visual = false;
   };
 
-  // Factors reused across solves: a keyframe solve has ~8000 visual terms, and allocating and
-  // freeing a factor for each on every solve was measurable malloc churn. Acquire re-targets the
-  // next free factor; ReleaseAll hands them all back, so factors of one build are valid until
-  // the next build starts (Ceres and the Marginalizer use them only during the call).
-  template <typename Factor>
-  class FactorPool {
-   public:
-    Factor* Acquire(const AnchoredObservation& obs) {
-      if (used_ == factors_.size()) {
-        factors_.push_back(std::make_unique<Factor>(obs));
-      } else {
-        factors_[used_]->Reset(obs);
-      }
-      return factors_[used_++].get();
-    }
-    void ReleaseAll() { used_ = 0; }
-
-   private:
-    std::vector<std::unique_ptr<Factor>> factors_;
-    size_t used_ = 0;
-  };
-
   // Re-integrates IMU terms whose linearization bias is too far from the current estimate.
   void RefreshPreintegrations(WindowState* state) const;
   Term ImuTerm(WindowFrame* from, WindowFrame* to) const;
@@ -119,12 +98,11 @@ class WindowOptimizer {
                       std::vector<Term>* terms);
   // Fills terms_ with the IMU and visual terms of a solve (the prior excluded).
   void BuildTerms(WindowState* state, bool newest_only);
-  const ceres::LossFunction* LossFor(double sigma_px);
 
   sensors::Rig rig_;
   WindowOptimizerOptions options_;
   PoseManifold pose_manifold_;
-  std::map<double, std::unique_ptr<ceres::LossFunction>> losses_;  // by sigma_px
+  WhitenedHuberLosses losses_;
   FactorPool<ReprojectionFactor> reprojection_factors_;
   FactorPool<SameFrameReprojectionFactor> same_frame_factors_;
   std::vector<Term> terms_;  // scratch of the current build, kept for its capacity
