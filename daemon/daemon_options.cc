@@ -7,6 +7,7 @@
 #include "daemon/topics.h"
 #include "shared/core/atomic_file.h"
 #include "shared/core/yaml_options.h"
+#include "shared/loc/frame_localizer_options_io.h"
 
 namespace longmap::daemon {
 namespace {
@@ -61,11 +62,6 @@ core::Status QueueOptions::Validate() const {
 core::Status LocalizationOptions::Validate() const {
   LONGMAP_REQUIRE(std::isfinite(rate_hz) && rate_hz >= 0.0 && rate_hz <= 100.0,
                   "localization.rate_hz", "in [0, 100]", rate_hz);
-  LONGMAP_REQUIRE(max_keypoints >= 1 && max_keypoints <= kMaxKeypoints,
-                  "localization.max_keypoints", "in [1, " + std::to_string(kMaxKeypoints) + "]",
-                  max_keypoints);
-  LONGMAP_REQUIRE(min_keypoints >= 3 && min_keypoints <= max_keypoints,
-                  "localization.min_keypoints", "in [3, max_keypoints]", min_keypoints);
   return core::Status::Ok();
 }
 
@@ -108,6 +104,12 @@ core::Status DaemonOptions::Validate() const {
   LONGMAP_RETURN_IF_ERROR(threads.output.Validate("threads.output"));
   LONGMAP_RETURN_IF_ERROR(queues.Validate());
   LONGMAP_RETURN_IF_ERROR(localization.Validate());
+  LONGMAP_RETURN_IF_ERROR(localizer.Validate().WithContext("localizer"));
+  LONGMAP_REQUIRE(localizer.camera_index == 0, "localizer.camera_index",
+                  "0 (the VIO thread tracks camera 0)", localizer.camera_index);
+  LONGMAP_REQUIRE(localizer.max_keypoints <= kMaxKeypoints, "localizer.max_keypoints",
+                  "<= " + std::to_string(kMaxKeypoints) + " (KeyframeFeaturesMsg's capacity)",
+                  localizer.max_keypoints);
   LONGMAP_RETURN_IF_ERROR(fusion.Validate());
   LONGMAP_REQUIRE(std::isfinite(replay_rate) && replay_rate >= 0.0, "replay_rate",
                   ">= 0 (0 = as fast as the pipeline takes it)", replay_rate);
@@ -162,12 +164,8 @@ core::Expected<DaemonOptions> ParseDaemonOptions(const std::string& yaml,
     q.Read("localization", &o.queues.localization);
     q.Read("imu_batch_size", &o.queues.imu_batch_size);
   }
-  {
-    core::YamlOptionsReader& l = r.Child("localization");
-    l.Read("rate_hz", &o.localization.rate_hz);
-    l.Read("max_keypoints", &o.localization.max_keypoints);
-    l.Read("min_keypoints", &o.localization.min_keypoints);
-  }
+  r.Child("localization").Read("rate_hz", &o.localization.rate_hz);
+  loc::ReadFrameLocalizerOptions(&r.Child("localizer"), &o.localizer);
   {
     core::YamlOptionsReader& f = r.Child("fusion");
     FusionOptions& x = o.fusion;

@@ -11,6 +11,7 @@
 
 #include "shared/core/status.h"
 #include "shared/core/time.h"
+#include "shared/loc/frame_localizer_options.h"
 
 namespace longmap::daemon {
 
@@ -47,10 +48,9 @@ struct QueueOptions {
   core::Status Validate() const;
 };
 
+// The daemon's scheduling of localization; the engine itself is `localizer:` (DaemonOptions).
 struct LocalizationOptions {
-  double rate_hz = 4.0;     // queries per second at most (Hz); 0 disables localization
-  int max_keypoints = 500;  // tracked features described and queried per frame (count)
-  int min_keypoints = 30;   // a frame with fewer valid descriptors is not queried (count)
+  double rate_hz = 4.0;  // queries per second at most (Hz); 0 disables localization
 
   core::Status Validate() const;
 };
@@ -120,6 +120,9 @@ struct DaemonOptions {
   ThreadsOptions threads;
   QueueOptions queues;
   LocalizationOptions localization;
+  // The localization engine, read by the same reader as `longmap localize --config`; longmapd
+  // adds two limits: camera_index 0 (VIO tracks camera 0) and max_keypoints <= kMaxKeypoints.
+  loc::FrameLocalizerOptions localizer;
   FusionOptions fusion;
   RoudiOptions roudi;
   TopicOptions topics;

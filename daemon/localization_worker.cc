@@ -1,6 +1,7 @@
 #include "daemon/localization_worker.h"
 
 #include "daemon/ipc.h"
+#include "daemon/keyframe_localization.h"
 #include "shared/core/log.h"
 
 namespace longmap::daemon {
@@ -10,9 +11,9 @@ int64_t NowNs() { return core::MonotonicClock::Instance().NowNs(); }
 
 }  // namespace
 
-LocalizationWorker::LocalizationWorker(const DaemonOptions& options, LocalizationStage* stage,
+LocalizationWorker::LocalizationWorker(const DaemonOptions& options, loc::FrameLocalizer* localizer,
                                        PipelineStats* stats)
-    : stage_(stage),
+    : localizer_(localizer),
       stats_(stats),
       keyframes_(Service(options.topics.iceoryx_service, kKeyframeInstance),
                  MakeSubscriberOptions(options.queues.keyframes, false)),
@@ -44,12 +45,12 @@ void LocalizationWorker::Run(const std::atomic<bool>& stop) {
 
 void LocalizationWorker::Query(const KeyframeFeaturesMsg& features) {
   const int64_t start_ns = NowNs();
-  const CameraImage& image = features.image;
-  const cv::Mat view(image.height, image.width, CV_8UC1, const_cast<uint8_t*>(image.pixels),
-                     static_cast<size_t>(image.stride));
-  std::vector<cv::Point2f> points(static_cast<size_t>(features.count));
-  for (int i = 0; i < features.count; ++i) points[i] = {features.u_px[i], features.v_px[i]};
-  const LocalizationQueryOutcome outcome = stage_->QueryImage(view, points);
+  const core::Expected<loc::FrameLocalization> localized = LocalizeKeyframe(features, localizer_);
+  if (!localized.ok()) {
+    LONGMAP_LOG_WARN("localization: {}", localized.status().ToString());
+    return;
+  }
+  const loc::FrameLocalization& outcome = *localized;
   if (!outcome.queried) return;
   const int64_t done_ns = NowNs();
   stats_->localization_queries.fetch_add(1, std::memory_order_relaxed);
@@ -83,6 +84,7 @@ void LocalizationWorker::Query(const KeyframeFeaturesMsg& features) {
   }
   for (int i = 0; i < 4; ++i) msg.q_M_I[i] = features.q_M_I[i];
   for (int i = 0; i < 3; ++i) msg.p_M_I[i] = features.p_M_I[i];
+  msg.detect_ms = outcome.detect_ms;
   msg.describe_ms = outcome.describe_ms;
   msg.retrieval_ms = r.timings.retrieval_ms;
   msg.covisibility_ms = r.timings.covisibility_ms;

@@ -2,8 +2,9 @@
 
 // The localization thread: asynchronous, at its own pace. It takes the newest keyframe-features
 // message (a queue of 1: a slow query skips frames instead of lagging behind), queries the map
-// with its image and features (LocalizationStage) and publishes the result with the frame's VIO
-// pose. Nothing here can delay the pose stream: the output thread fuses whatever results arrive.
+// with its image and features (loc::FrameLocalizer, through LocalizeKeyframe) and publishes the
+// result with the frame's VIO pose. Nothing here can delay the pose stream: the output thread
+// fuses whatever results arrive.
 
 #include <atomic>
 #include <memory>
@@ -13,16 +14,17 @@
 #include "iceoryx_posh/popo/wait_set.hpp"
 
 #include "daemon/daemon_options.h"
-#include "daemon/localization_stage.h"
 #include "daemon/pipeline_stats.h"
 #include "daemon/sequence_tracker.h"
 #include "daemon/topics.h"
+#include "shared/loc/frame_localizer.h"
 
 namespace longmap::daemon {
 
 class LocalizationWorker {
  public:
-  LocalizationWorker(const DaemonOptions& options, LocalizationStage* stage, PipelineStats* stats);
+  LocalizationWorker(const DaemonOptions& options, loc::FrameLocalizer* localizer,
+                     PipelineStats* stats);
 
   void Run(const std::atomic<bool>& stop);
   bool Matched() const;
@@ -32,7 +34,7 @@ class LocalizationWorker {
  private:
   void Query(const KeyframeFeaturesMsg& features);
 
-  LocalizationStage* stage_;
+  loc::FrameLocalizer* localizer_;
   PipelineStats* stats_;
   iox::popo::Subscriber<KeyframeFeaturesMsg> keyframes_;
   iox::popo::Publisher<LocalizationMsg> results_;

@@ -19,13 +19,13 @@
 
 #include "daemon/daemon_options.h"
 #include "daemon/ipc.h"
-#include "daemon/map_loader.h"
 #include "daemon/notifier.h"
 #include "daemon/pipeline.h"
 #include "daemon/thread_setup.h"
 #include "shared/core/log.h"
 #include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
+#include "shared/loc/localization_map_handle.h"
 
 namespace longmap::daemon {
 namespace {
@@ -101,11 +101,11 @@ int Run(int argc, char** argv) {
   if (core::Status s = WaitForRoudi(options.roudi); !s.ok()) return Fail(s.message(), 2);
   InitIceoryxRuntime(options.roudi.runtime_name);
 
-  std::optional<LocalizationMapHandle> map;
+  std::optional<loc::LocalizationMapHandle> map;
   double map_load_s = 0.0;
   if (!options.map.empty()) {
     const double load_start_s = seconds_since_start();
-    auto handle = LoadMapHandle(options.map);
+    auto handle = loc::LoadLocalizationMapHandle(options.map);
     map_load_s = seconds_since_start() - load_start_s;
     if (!handle.ok()) return Fail(handle.status().ToString());
     LONGMAP_LOG_INFO("map: {}", handle->description);
@@ -133,7 +133,7 @@ int Run(int argc, char** argv) {
       core::Status status =
           options.map.empty() ? core::FailedPrecondition("no map configured") : core::Status::Ok();
       if (status.ok()) {
-        auto handle = LoadMapHandle(options.map);
+        auto handle = loc::LoadLocalizationMapHandle(options.map);
         status = handle.ok() ? pipeline->ReloadMap(std::move(handle).value()) : handle.status();
       }
       pipeline->RecordMapReload(status.ok());

@@ -10,7 +10,9 @@
 #include "daemon/vio_worker.h"
 #include "drivers/replay/asl_replay_data.h"
 #include "shared/core/log.h"
+#include "shared/eval/alignment.h"
 #include "shared/eval/trajectory_evaluation.h"
+#include "shared/loc/localization_map.h"
 
 namespace longmap::daemon {
 namespace {
@@ -20,10 +22,31 @@ int64_t NowNs() { return core::MonotonicClock::Instance().NowNs(); }
 // Matching through RouDi takes about one discovery interval (100 ms).
 constexpr core::TimeNs kMatchTimeoutNs = 5 * core::kNsPerSecond;
 
+// EVALUATION ONLY: the map frame in the dataset's ground-truth world, from the map's keyframes
+// that carry ground truth, so the report scores the published map poses without re-aligning
+// them. Read from the map file, apart from the engine's map handle, and only for a source with
+// ground truth (replay, simulator), so a robot's run never pays for it.
+std::optional<core::SE3> MapGroundTruthAlignment(const std::string& map_path) {
+  auto map = loc::LoadLocalizationMap(map_path);
+  if (!map.ok()) return std::nullopt;
+  std::vector<Eigen::Vector3d> p_G;
+  std::vector<Eigen::Vector3d> p_W;
+  for (const loc::LocalizationKeyframe& k : map->keyframes()) {
+    if (!k.T_W_I_ground_truth) continue;
+    p_G.push_back(k.T_G_I.t());
+    p_W.push_back(k.T_W_I_ground_truth->t());
+  }
+  if (p_G.size() < 3) return std::nullopt;
+  auto aligned = eval::AlignUmeyama(p_G, p_W, /*with_scale=*/false);
+  if (!aligned.ok()) return std::nullopt;
+  return aligned->T_G_E;  // p_W = T * p_G
+}
+
 }  // namespace
 
 core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
-    const DaemonOptions& options, Notifier* notifier, std::optional<LocalizationMapHandle> map) {
+    const DaemonOptions& options, Notifier* notifier,
+    std::optional<loc::LocalizationMapHandle> map) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
   std::unique_ptr<Pipeline> p(new Pipeline(options));
   if (!options.replay.empty()) {
@@ -61,16 +84,14 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
   // Subscribers before publishers, so no sample goes out unmatched.
   LONGMAP_ASSIGN_OR_RETURN(p->output_, OutputWorker::Create(options, &p->stats_, notifier));
   if (map && options.localization.rate_hz > 0.0) {
-    LocalizationStage::Options stage;
-    stage.min_keypoints = options.localization.min_keypoints;
-    LONGMAP_ASSIGN_OR_RETURN(p->localization_stage_,
-                             LocalizationStage::Create(p->rig_, stage, nullptr));
-    p->T_W_G_ground_truth_ = map->T_W_G_ground_truth;
+    LONGMAP_ASSIGN_OR_RETURN(p->frame_localizer_,
+                             loc::FrameLocalizer::Create(p->rig_, options.localizer, nullptr));
+    if (p->ground_truth_) p->T_W_G_ground_truth_ = MapGroundTruthAlignment(options.map);
     LONGMAP_ASSIGN_OR_RETURN(const uint32_t generation,
-                             p->localization_stage_->Install(std::move(*map)));
+                             p->frame_localizer_->Install(std::move(*map)));
     p->stats_.map_generation.store(generation);
     p->localization_ =
-        std::make_unique<LocalizationWorker>(options, p->localization_stage_.get(), &p->stats_);
+        std::make_unique<LocalizationWorker>(options, p->frame_localizer_.get(), &p->stats_);
   }
   LONGMAP_ASSIGN_OR_RETURN(p->vio_, VioWorker::Create(options, p->rig_, p->block_, &p->stats_));
   p->sensor_ = std::make_unique<SensorPublisher>(options, p->rig_, p->block_, &p->stats_);
@@ -124,12 +145,12 @@ bool Pipeline::Finished() const {
              stats_.frames_processed.load();
 }
 
-core::Status Pipeline::ReloadMap(LocalizationMapHandle map) {
-  if (!localization_stage_) {
+core::Status Pipeline::ReloadMap(loc::LocalizationMapHandle map) {
+  if (!frame_localizer_) {
     return core::FailedPrecondition(
         "longmapd was started without a localization map; restart it with --map");
   }
-  LONGMAP_ASSIGN_OR_RETURN(const uint32_t generation, localization_stage_->Install(std::move(map)));
+  LONGMAP_ASSIGN_OR_RETURN(const uint32_t generation, frame_localizer_->Install(std::move(map)));
   // The new map may live in another frame G: T_G_M starts again.
   output_->RequestFusionReset();
   LONGMAP_LOG_INFO("map reload accepted (generation {})", generation);

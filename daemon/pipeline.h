@@ -16,11 +16,11 @@
 
 #include "daemon/daemon_options.h"
 #include "daemon/daemon_report.h"
-#include "daemon/localization_stage.h"
 #include "daemon/notifier.h"
 #include "daemon/pipeline_stats.h"
 #include "drivers/replay/source_config.h"
 #include "shared/io/trajectory.h"
+#include "shared/loc/frame_localizer.h"
 
 namespace longmap::daemon {
 
@@ -35,7 +35,7 @@ class Pipeline {
   // localization map, or none to run VIO only (poses then stay in the odom frame).
   static core::Expected<std::unique_ptr<Pipeline>> Create(const DaemonOptions& options,
                                                           Notifier* notifier,
-                                                          std::optional<LocalizationMapHandle> map);
+                                                          std::optional<loc::LocalizationMapHandle> map);
   ~Pipeline();
 
   // Starts the workers, waits (up to 5 s) until every internal topic is matched, then the source.
@@ -45,7 +45,7 @@ class Pipeline {
   // A replay that has been played and whose every frame went through the pipeline.
   bool Finished() const;
   // Swaps in a new map (validated first; on error the old one stays).
-  core::Status ReloadMap(LocalizationMapHandle map);
+  core::Status ReloadMap(loc::LocalizationMapHandle map);
   // Counts a SIGHUP's outcome for the report (a map that failed to load never reaches ReloadMap).
   void RecordMapReload(bool accepted) {
     (accepted ? stats_.map_reloads : stats_.map_reloads_rejected).fetch_add(1);
@@ -77,7 +77,7 @@ class Pipeline {
   bool block_ = false;
   std::unique_ptr<SensorPublisher> sensor_;
   std::unique_ptr<VioWorker> vio_;
-  std::unique_ptr<LocalizationStage> localization_stage_;
+  std::unique_ptr<loc::FrameLocalizer> frame_localizer_;
   std::unique_ptr<LocalizationWorker> localization_;
   std::unique_ptr<OutputWorker> output_;
   std::atomic<bool> stop_vio_{false};

@@ -92,10 +92,11 @@ struct OdometryMsg {
   double covariance[45];
 };
 
-// A frame chosen for a localization query: its tracked features, its odometry pose and a copy of
-// its image (camera `camera_index`), so the localization thread needs neither a pose history nor
-// the frame, which may be long gone from any queue when VIO lags or the replay runs at rate 0.
-// One image copy at the localization rate (a few Hz) costs ~0.1 ms.
+// A frame chosen for a localization query: its tracked features with their track lengths (the
+// longest kMaxKeypoints; loc::FrameLocalizer picks its max_keypoints among them), its odometry
+// pose and a copy of its image (camera `camera_index`), so the localization thread needs neither
+// a pose history nor the frame, which may be long gone from any queue when VIO lags or the replay
+// runs at rate 0. One image copy at the localization rate (a few Hz) costs ~0.1 ms.
 struct KeyframeFeaturesMsg {
   KeyframeFeaturesMsg() noexcept {}  // NOLINT: the arrays are filled up to `count`
   uint64_t sequence;
@@ -109,6 +110,7 @@ struct KeyframeFeaturesMsg {
   uint64_t track_ids[kMaxKeypoints];
   float u_px[kMaxKeypoints];
   float v_px[kMaxKeypoints];
+  int32_t track_lengths[kMaxKeypoints];  // images each track is in, this one included
   CameraImage image;
 };
 
@@ -130,7 +132,8 @@ struct LocalizationMsg {
   double covariance_I[36];  // of xi in T_G_I * Exp(xi), [rho; phi], row-major
   double q_M_I[4];          // the odometry pose of the same frame (KeyframeFeaturesMsg)
   double p_M_I[3];
-  double describe_ms;  // BRISK on the keypoints
+  double detect_ms;    // GridDetector (keypoints: detected), else 0
+  double describe_ms;  // BRISK on the keypoints, bearings
   double retrieval_ms;
   double covisibility_ms;
   double pose_ms;

@@ -7,6 +7,7 @@
 #include "daemon/ipc.h"
 #include "daemon/odom_covariance.h"
 #include "shared/core/log.h"
+#include "shared/loc/frame_localizer.h"
 
 namespace longmap::daemon {
 namespace {
@@ -194,21 +195,17 @@ void VioWorker::PublishKeyframe(const FrameMsg& frame, const vio::VioResult& res
   msg->t_ns = frame.t_ns;
   StorePose(result.state.T_M_I, msg->q_M_I, msg->p_M_I);
   msg->camera_index = 0;
-  // The longest tracks first: they are the most stable corners and the ones mapped.
-  std::vector<size_t> order(features.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return features.track_lengths[a] > features.track_lengths[b];
-  });
-  const size_t count =
-      std::min<size_t>(order.size(), static_cast<size_t>(options_.localization.max_keypoints));
-  for (size_t k = 0; k < count; ++k) {
+  // The localizer's own selection rule, to the message's capacity; it applies its max_keypoints.
+  const std::vector<uint32_t> order =
+      loc::LongestTracksFirst(features.track_lengths, kMaxKeypoints);
+  for (size_t k = 0; k < order.size(); ++k) {
     const size_t i = order[k];
     msg->track_ids[k] = features.track_ids[i].value();
     msg->u_px[k] = features.points_px[i].x;
     msg->v_px[k] = features.points_px[i].y;
+    msg->track_lengths[k] = features.track_lengths[i];
   }
-  msg->count = static_cast<int32_t>(count);
+  msg->count = static_cast<int32_t>(order.size());
   const CameraImage& from = frame.cameras[0];
   CameraImage& to = msg->image;
   to.width = from.width;

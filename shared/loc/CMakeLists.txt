@@ -1,6 +1,7 @@
 # Localization engine: projected descriptors, inverted multi-index, covisibility filter, P3P
-# RANSAC; the localization map exported from a map::Map. No OpenCV: the engine works on plain
-# descriptors and unit bearings.
+# RANSAC; the localization map exported from a map::Map. The core (Localizer down) works on plain
+# descriptors and unit bearings; FrameLocalizer, the engine's entry point, takes the image and
+# describes it with shared/features (OpenCV).
 longmap_add_library(loc
   SOURCES
     absolute_pose_ransac.cc
@@ -8,11 +9,15 @@ longmap_add_library(loc
     binary_io.cc
     covisibility_filter.cc
     descriptor_projection.cc
+    frame_localizer.cc
+    frame_localizer_options.cc
+    frame_localizer_options_io.cc
     inverted_multi_index.cc
     kmeans.cc
     localization_benchmark.cc
     localization_database.cc
     localization_map.cc
+    localization_map_handle.cc
     localization_map_io.cc
     localizer.cc
     mapped_file.cc
@@ -20,5 +25,5 @@ longmap_add_library(loc
     pose_refinement.cc
     synthetic_descriptors.cc
     synthetic_map.cc
-  DEPS longmap::core longmap::sensors longmap::map Eigen3::Eigen
+  DEPS longmap::core longmap::sensors longmap::features longmap::map Eigen3::Eigen
        nlohmann_json::nlohmann_json)

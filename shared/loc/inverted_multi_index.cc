@@ -59,6 +59,22 @@ core::Status MultiIndexBuildOptions::Validate() const {
   return core::Status::Ok();
 }
 
+const char* CandidateRankingName(CandidateRanking ranking) {
+  switch (ranking) {
+    case CandidateRanking::kHamming: return "hamming";
+    case CandidateRanking::kProjectedL2: return "projected_l2";
+  }
+  return "unknown";
+}
+
+core::Expected<CandidateRanking> CandidateRankingFromName(const std::string& name) {
+  for (CandidateRanking ranking : {CandidateRanking::kHamming, CandidateRanking::kProjectedL2}) {
+    if (name == CandidateRankingName(ranking)) return ranking;
+  }
+  return core::InvalidArgument("candidate ranking must be 'hamming' or 'projected_l2', got '" +
+                               name + "'");
+}
+
 core::Status MultiIndexQueryOptions::Validate() const {
   if (num_neighbors == 0 || num_neighbors < -1) {
     return core::InvalidArgument("multi-index query: num_neighbors must be -1 (auto) or >= 1, got " +

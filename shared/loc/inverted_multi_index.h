@@ -43,6 +43,8 @@ struct MultiIndexBuildOptions {
 };
 
 enum class CandidateRanking { kHamming, kProjectedL2 };
+const char* CandidateRankingName(CandidateRanking ranking);  // "hamming", "projected_l2"
+core::Expected<CandidateRanking> CandidateRankingFromName(const std::string& name);
 
 struct MultiIndexQueryOptions {
   int num_neighbors = -1;        // k; -1 = AutoNumNeighbors(database size), as maplab

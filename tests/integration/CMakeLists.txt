@@ -37,3 +37,6 @@ add_dependencies(optimize_cli_test longmap)
 longmap_add_test(localize_cli_test localize_cli_test.cc
   LIBS longmap::map longmap_synthetic_map nlohmann_json::nlohmann_json)
 add_dependencies(localize_cli_test longmap)
+longmap_add_test(same_frame_localization_test same_frame_localization_test.cc
+  LIBS longmap::daemon_core longmap::io nlohmann_json::nlohmann_json)
+add_dependencies(same_frame_localization_test longmap)

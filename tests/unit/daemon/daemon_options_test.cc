@@ -21,6 +21,11 @@ TEST(DaemonOptionsTest, ShippedConfigParsesToTheDocumentedDefaults) {
   EXPECT_EQ(parsed->topics.status, "rt/longmap/status");
   EXPECT_EQ(parsed->dds.history_depth, 10);
   EXPECT_TRUE(parsed->threads.vio.cpus.empty());
+  EXPECT_EQ(parsed->localizer.keypoints, defaults.localizer.keypoints);
+  EXPECT_EQ(parsed->localizer.max_keypoints, defaults.localizer.max_keypoints);
+  EXPECT_EQ(parsed->localizer.min_keypoints, defaults.localizer.min_keypoints);
+  EXPECT_EQ(parsed->localizer.localizer.ransac.min_inliers,
+            defaults.localizer.localizer.ransac.min_inliers);
   // A daemon needs a source: the shipped file leaves it to the robot's config or --replay.
   DaemonOptions with_replay = *parsed;
   with_replay.replay = "/data/session";
@@ -47,6 +52,32 @@ TEST(DaemonOptionsTest, ReadsNestedKeysAndResolvesPathsAgainstTheFile) {
   EXPECT_EQ(parsed->fusion.max_tilt_deg, 1.5);
   EXPECT_EQ(parsed->localization.rate_hz, 2.5);
   EXPECT_TRUE(parsed->Validate().ok()) << parsed->Validate().ToString();
+}
+
+TEST(DaemonOptionsTest, TheLocalizerSectionIsTheEnginesTree) {
+  const auto parsed = ParseDaemonOptions(
+      "localizer:\n"
+      "  keypoints: detected\n"
+      "  max_keypoints: 300\n"
+      "  detector: {max_features: 350}\n"
+      "  ransac: {min_inliers: 15}\n",
+      "d.yaml");
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_EQ(parsed->localizer.keypoints, loc::KeypointSource::kDetected);
+  EXPECT_EQ(parsed->localizer.max_keypoints, 300);
+  EXPECT_EQ(parsed->localizer.detector.max_features, 350);
+  EXPECT_EQ(parsed->localizer.localizer.ransac.min_inliers, 15);
+
+  const auto unknown = ParseDaemonOptions("localizer:\n  covisibility:\n    min_frames: 3\n",
+                                          "d.yaml");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().message(),
+            "d.yaml:3: key 'localizer.covisibility.min_frames' is not a known option");
+  // The keys that used to sit under localization: are the engine's now.
+  const auto moved = ParseDaemonOptions("localization: {max_keypoints: 400}\n", "d.yaml");
+  ASSERT_FALSE(moved.ok());
+  EXPECT_EQ(moved.status().message(),
+            "d.yaml:1: key 'localization.max_keypoints' is not a known option");
 }
 
 TEST(DaemonOptionsTest, UnknownKeyIsAnErrorNamingFileLineAndKey) {
@@ -84,6 +115,22 @@ TEST(DaemonOptionsTest, ValidateNamesTheKeyTheRuleAndTheValue) {
   EXPECT_EQ(no_source.Validate().message(),
             "key 'source' must be set (a sensor source config) unless a replay dataset is given, "
             "got ''");
+
+  DaemonOptions bad_keypoints = o;
+  bad_keypoints.localizer.min_keypoints = 1;
+  EXPECT_EQ(bad_keypoints.Validate().message(),
+            "localizer: min_keypoints: must be in [3, max_keypoints = 500], got 1");
+
+  DaemonOptions too_many = o;
+  too_many.localizer.max_keypoints = 700;
+  EXPECT_EQ(too_many.Validate().message(),
+            "key 'localizer.max_keypoints' must be <= 600 (KeyframeFeaturesMsg's capacity), got "
+            "700");
+
+  DaemonOptions other_camera = o;
+  other_camera.localizer.camera_index = 1;
+  EXPECT_EQ(other_camera.Validate().message(),
+            "key 'localizer.camera_index' must be 0 (the VIO thread tracks camera 0), got 1");
 
   DaemonOptions bad_rate = o;
   bad_rate.replay_rate = -1.0;

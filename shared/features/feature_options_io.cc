@@ -1,0 +1,25 @@
+#include "shared/features/feature_options_io.h"
+
+namespace longmap::features {
+
+void ReadGridDetectorOptions(core::YamlOptionsReader* reader, GridDetectorOptions* options) {
+  reader->Read("max_features", &options->max_features);
+  reader->Read("grid_cols", &options->grid_cols);
+  reader->Read("grid_rows", &options->grid_rows);
+  reader->Read("nms_radius_px", &options->nms_radius_px);
+  reader->Read("fast_threshold", &options->fast_threshold);
+  reader->Read("min_fast_threshold", &options->min_fast_threshold);
+  reader->Read("border_px", &options->border_px);
+}
+
+void ReadBriskDescriberOptions(core::YamlOptionsReader* reader, BriskDescriberOptions* options) {
+  // yaml-cpp reads floats as double; narrowing here keeps the reader's type list short.
+  double pattern_scale = options->pattern_scale;
+  double keypoint_size_px = options->keypoint_size_px;
+  reader->Read("pattern_scale", &pattern_scale);
+  reader->Read("keypoint_size_px", &keypoint_size_px);
+  options->pattern_scale = static_cast<float>(pattern_scale);
+  options->keypoint_size_px = static_cast<float>(keypoint_size_px);
+}
+
+}  // namespace longmap::features
