@@ -4,9 +4,11 @@
 //   - export-loc of a map built here keeps exactly the good landmarks, train-projection writes a
 //     projection export-loc accepts, and a damaged localization map is refused by localize with
 //     the file and the damage named;
+//   - --config reads a yaml's `localizer:` section strictly (file:line:key);
 //   - bench-loc on a small synthetic map: the JSON contract and its ground-truth scores.
 
 #include <cstring>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -99,6 +101,21 @@ TEST_F(LocalizeCliTest, ExportsTheGoodLandmarksAndRefusesADamagedMap) {
   r = Run("export-loc '" + map_path + "' -o '" + loc + "' --projection '" + Path("none.lmproj") + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find(Path("none.lmproj") + ": cannot open"), std::string::npos) << r.err;
+}
+
+TEST_F(LocalizeCliTest, ConfigIsTheLocalizerSectionReadStrictly) {
+  // Read before the map: a bad tuning fails at once, naming file, line and key.
+  std::ofstream(Path("bad.yaml")) << "fusion: {min_inliers: 20}\nlocalizer:\n  ransac:\n    min_inlier: 3\n";
+  testing::RunResult r =
+      Run("localize '" + Path("none.loc") + "' '" + Path("none") + "' --config '" + Path("bad.yaml") + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find(Path("bad.yaml") + ":4: key 'localizer.ransac.min_inlier' is not a known option"),
+            std::string::npos)
+      << r.err;
+  std::ofstream(Path("other.yaml")) << "fusion: {min_inliers: 20}\n";
+  r = Run("localize '" + Path("none.loc") + "' '" + Path("none") + "' --config '" + Path("other.yaml") + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find(Path("other.yaml") + ": no 'localizer' section"), std::string::npos) << r.err;
 }
 
 TEST_F(LocalizeCliTest, BenchLocReportsItsFiguresAgainstBruteForce) {
