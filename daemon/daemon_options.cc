@@ -7,6 +7,7 @@
 #include "daemon/topics.h"
 #include "shared/core/atomic_file.h"
 #include "shared/core/yaml_options.h"
+#include "shared/vio/odometry_options_io.h"
 
 namespace longmap::daemon {
 namespace {
@@ -107,6 +108,7 @@ core::Status DaemonOptions::Validate() const {
   LONGMAP_RETURN_IF_ERROR(threads.localization.Validate("threads.localization"));
   LONGMAP_RETURN_IF_ERROR(threads.output.Validate("threads.output"));
   LONGMAP_RETURN_IF_ERROR(queues.Validate());
+  LONGMAP_RETURN_IF_ERROR(vio.Validate().WithContext("vio"));
   LONGMAP_RETURN_IF_ERROR(localization.Validate());
   LONGMAP_RETURN_IF_ERROR(fusion.Validate());
   LONGMAP_REQUIRE(std::isfinite(replay_rate) && replay_rate >= 0.0, "replay_rate",
@@ -162,6 +164,7 @@ core::Expected<DaemonOptions> ParseDaemonOptions(const std::string& yaml,
     q.Read("localization", &o.queues.localization);
     q.Read("imu_batch_size", &o.queues.imu_batch_size);
   }
+  LONGMAP_RETURN_IF_ERROR(vio::ReadOdometryOptions(&r.Child("vio"), &o.vio));
   {
     core::YamlOptionsReader& l = r.Child("localization");
     l.Read("rate_hz", &o.localization.rate_hz);

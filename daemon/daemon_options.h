@@ -11,6 +11,7 @@
 
 #include "shared/core/status.h"
 #include "shared/core/time.h"
+#include "shared/vio/odometry.h"
 
 namespace longmap::daemon {
 
@@ -119,6 +120,8 @@ struct DaemonOptions {
   bool exit_at_end = true;   // replay: shut down once the recording is played and drained
   ThreadsOptions threads;
   QueueOptions queues;
+  vio::OdometryOptions vio;  // the VIO engine (`vio:`, shared/vio/odometry_options_io.h: the same
+                             // keys as config/mapper/ingest.yaml's)
   LocalizationOptions localization;
   FusionOptions fusion;
   RoudiOptions roudi;

@@ -36,7 +36,10 @@ nlohmann::json ToJson(const DaemonReport& r) {
                 {"sync_unmatched_frames", r.sync_unmatched_frames}};
   j["poses_localized"] = r.poses_localized;
   j["poses_after_first_localization"] = r.poses_after_first_localization;
-  j["vio"] = {{"tracking_frames", r.vio_tracking_frames}, {"resets", r.vio_resets}};
+  j["vio"] = {{"tracking_frames", r.vio_tracking_frames},
+              {"mean_tracked_landmarks", r.vio_mean_tracked_landmarks},
+              {"max_tracked_landmarks", r.vio_max_tracked_landmarks},
+              {"resets", r.vio_resets}};
   j["localization"] = {{"queries", r.localization_queries},
                        {"successes", r.localization_successes},
                        {"map_reloads", r.map_reloads},

@@ -15,6 +15,8 @@
 //   ready_s            process start -> READY=1 (map loaded, pipeline up, sensors streaming)
 //   map_load_s         loading and validating the localization map at start
 //   peak_rss_mb        the process's peak resident memory (the mapped map's resident pages count)
+//   vio                tracking frames, resets, and the landmarks with a factor per tracking frame
+//                      (mean, max: what the `vio:` landmark budget bounds)
 //   ...                plus counters of every queue, the fusion, VIO and the replay.
 
 #include <optional>
@@ -52,6 +54,8 @@ struct DaemonReport {
   uint64_t poses_localized = 0;  // published while localized
   uint64_t poses_after_first_localization = 0;
   uint64_t vio_tracking_frames = 0;
+  double vio_mean_tracked_landmarks = 0.0;  // landmarks with a factor per tracking frame
+  int vio_max_tracked_landmarks = 0;
   uint64_t vio_resets = 0;
   uint64_t localization_queries = 0;
   uint64_t localization_successes = 0;  // the localizer found a pose

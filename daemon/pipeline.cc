@@ -173,6 +173,11 @@ DaemonReport Pipeline::Report(const std::string& exit_reason) const {
   r.poses_localized = stats_.poses_localized.load();
   r.poses_after_first_localization = stats_.poses_after_first_localization.load();
   r.vio_tracking_frames = stats_.vio_tracking_frames.load();
+  r.vio_mean_tracked_landmarks = r.vio_tracking_frames == 0
+                                     ? 0.0
+                                     : static_cast<double>(stats_.vio_tracked_landmarks.load()) /
+                                           static_cast<double>(r.vio_tracking_frames);
+  r.vio_max_tracked_landmarks = stats_.vio_max_tracked_landmarks.load();
   r.vio_resets = stats_.vio_resets.load();
   r.localization_queries = stats_.localization_queries.load();
   r.localization_successes = stats_.localization_successes.load();

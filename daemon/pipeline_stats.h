@@ -22,10 +22,12 @@ struct PipelineStats {
   std::atomic<uint64_t> frames_dropped{0};  // sequence gaps of the frames topic at VIO
   std::atomic<uint64_t> imu_batches_dropped{0};
   std::atomic<uint64_t> vio_tracking_frames{0};
+  std::atomic<uint64_t> vio_tracked_landmarks{0};  // summed over the tracking frames
+  std::atomic<int> vio_max_tracked_landmarks{0};   // in one tracking frame
   std::atomic<uint64_t> vio_resets{0};
   std::atomic<uint8_t> vio_status{0};
   std::atomic<uint64_t> keyframes_published{0};
-  std::atomic<uint64_t> vio_errors{0};  // malformed frames the estimator refused
+  std::atomic<uint64_t> vio_errors{0};  // IMU samples and frames the VIO engine refused
   // Localization thread.
   std::atomic<uint64_t> keyframes_skipped{0};  // replaced by newer ones while querying
   std::atomic<uint64_t> localization_queries{0};

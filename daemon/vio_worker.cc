@@ -26,22 +26,16 @@ void StorePose(const core::SE3& T, double* q, double* p) {
 core::Expected<std::unique_ptr<VioWorker>> VioWorker::Create(const DaemonOptions& options,
                                                              const sensors::Rig& rig, bool block,
                                                              PipelineStats* stats) {
-  LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<vio::VisualFrontend> frontend,
-                           vio::VisualFrontend::Create(rig, vio::VisualFrontendOptions{}));
-  LONGMAP_ASSIGN_OR_RETURN(vio::VioEstimator estimator,
-                           vio::VioEstimator::Create(rig, vio::VioOptions{}));
-  return std::unique_ptr<VioWorker>(
-      new VioWorker(options, rig, block, stats, std::move(frontend), std::move(estimator)));
+  LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<vio::Odometry> odometry,
+                           vio::Odometry::Create(rig, options.vio));
+  return std::unique_ptr<VioWorker>(new VioWorker(options, block, stats, std::move(odometry)));
 }
 
-VioWorker::VioWorker(const DaemonOptions& options, const sensors::Rig& rig, bool block,
-                     PipelineStats* stats, std::unique_ptr<vio::VisualFrontend> frontend,
-                     vio::VioEstimator estimator)
+VioWorker::VioWorker(const DaemonOptions& options, bool block, PipelineStats* stats,
+                     std::unique_ptr<vio::Odometry> odometry)
     : options_(options),
-      rig_(rig),
       stats_(stats),
-      frontend_(std::move(frontend)),
-      estimator_(std::move(estimator)),
+      engine_(std::move(odometry)),
       frames_(Service(options.topics.iceoryx_service, kFramesInstance),
               MakeSubscriberOptions(options.queues.frames, block)),
       imu_(Service(options.topics.iceoryx_service, kImuInstance),
@@ -69,18 +63,12 @@ void VioWorker::DrainImu() {
                                           std::memory_order_relaxed);
     for (int i = 0; i < batch.count && i < kMaxImuPerBatch; ++i) {
       const ImuSampleMsg& m = batch.samples[i];
-      if (m.t_ns <= last_imu_t_ns_) continue;  // the estimator wants strictly increasing times
       sensors::ImuSample s;
       s.t_ns = m.t_ns;
       s.accel_mps2 = Eigen::Vector3d(m.accel_mps2[0], m.accel_mps2[1], m.accel_mps2[2]);
       s.gyro_radps = Eigen::Vector3d(m.gyro_radps[0], m.gyro_radps[1], m.gyro_radps[2]);
-      const core::Status status = estimator_.AddImu(s);
-      if (!status.ok()) {
-        stats_->vio_errors.fetch_add(1, std::memory_order_relaxed);
-        continue;
-      }
-      frontend_->AddImu(s);
-      last_imu_t_ns_ = m.t_ns;
+      // A non-finite or non-increasing sample is refused and leaves the engine as it was.
+      if (!engine_->AddImu(s).ok()) stats_->vio_errors.fetch_add(1, std::memory_order_relaxed);
     }
   }
 }
@@ -126,25 +114,15 @@ void VioWorker::ProcessFrame(const FrameMsg& frame, int64_t taken_ns) {
   odometry.vio_start_ns = taken_ns;
   odometry.status = static_cast<uint8_t>(OdometryStatus::kInitializing);
 
-  auto observations = frontend_->Process(frame.t_ns, images);
-  const int64_t frontend_done_ns = NowNs();
-  odometry.frontend_ms = core::NsToMilliseconds(frontend_done_ns - taken_ns);
-  std::optional<vio::VioResult> result;
-  if (observations.ok()) {
-    auto added = estimator_.AddFrame(*observations);
-    if (added.ok()) {
-      result = std::move(added).value();
-    } else {
-      stats_->vio_errors.fetch_add(1, std::memory_order_relaxed);
-      LONGMAP_LOG_WARN("VIO refused frame {}: {}", frame.sequence, added.status().ToString());
-    }
-  } else {
+  auto added = engine_->AddFrame(frame.t_ns, images);
+  if (!added.ok()) {
     stats_->vio_errors.fetch_add(1, std::memory_order_relaxed);
-    LONGMAP_LOG_WARN("frontend refused frame {}: {}", frame.sequence,
-                     observations.status().ToString());
+    LONGMAP_LOG_WARN("VIO refused frame {}: {}", frame.sequence, added.status().ToString());
   }
-  odometry.estimator_ms = core::NsToMilliseconds(NowNs() - frontend_done_ns);
-  if (result) {
+  const vio::VioResult* result = added.ok() ? &added->vio : nullptr;
+  if (result != nullptr) {
+    odometry.frontend_ms = added->timing.frontend_ms;
+    odometry.estimator_ms = added->timing.estimator_ms;
     odometry.status = static_cast<uint8_t>(result->status);
     odometry.is_keyframe = result->is_keyframe ? 1 : 0;
     odometry.num_tracked = result->num_tracked_landmarks;
@@ -152,9 +130,6 @@ void VioWorker::ProcessFrame(const FrameMsg& frame, int64_t taken_ns) {
     StorePose(result->state.T_M_I, odometry.q_M_I, odometry.p_M_I);
     odometry.has_covariance = result->covariance.has_value() ? 1 : 0;
     if (result->covariance) PackCovariance(*result->covariance, odometry.covariance);
-    if (result->status == vio::VioStatus::kTracking) {
-      frontend_->SetGyroBias(result->state.gyro_bias);  // for the next frame's prediction
-    }
     for (int i = 0; i < 3; ++i) {
       odometry.v_M[i] = result->state.v_M[i];
       odometry.gyro_bias[i] = result->state.gyro_bias[i];
@@ -164,6 +139,13 @@ void VioWorker::ProcessFrame(const FrameMsg& frame, int64_t taken_ns) {
     stats_->vio_resets.store(static_cast<uint64_t>(result->num_resets), std::memory_order_relaxed);
     if (result->status == vio::VioStatus::kTracking) {
       stats_->vio_tracking_frames.fetch_add(1, std::memory_order_relaxed);
+      stats_->vio_tracked_landmarks.fetch_add(static_cast<uint64_t>(result->num_tracked_landmarks),
+                                              std::memory_order_relaxed);
+      if (result->num_tracked_landmarks >
+          stats_->vio_max_tracked_landmarks.load(std::memory_order_relaxed)) {
+        stats_->vio_max_tracked_landmarks.store(result->num_tracked_landmarks,
+                                                std::memory_order_relaxed);
+      }
     }
   }
   odometry.sequence = ++odometry_sequence_;
@@ -172,19 +154,21 @@ void VioWorker::ProcessFrame(const FrameMsg& frame, int64_t taken_ns) {
   stats_->vio.Add(core::NsToMilliseconds(odometry.vio_done_ns - taken_ns));
   stats_->frames_processed.fetch_add(1, std::memory_order_release);
 
-  if (result && result->status == vio::VioStatus::kTracking) PublishKeyframe(frame, *result);
+  if (result != nullptr && result->status == vio::VioStatus::kTracking) {
+    PublishKeyframe(frame, *added);
+  }
   // A keyframe's deferred marginalization and covariance, in the gap before the next frame
   // rather than in the next frame's latency (vio_estimator.h).
-  estimator_.RunPendingWork();
+  engine_->RunPendingWork();
 }
 
-void VioWorker::PublishKeyframe(const FrameMsg& frame, const vio::VioResult& result) {
+void VioWorker::PublishKeyframe(const FrameMsg& frame, const vio::OdometryResult& result) {
   const double rate_hz = options_.localization.rate_hz;
   if (rate_hz <= 0.0) return;
   const int64_t period_ns = core::SecondsToNs(1.0 / rate_hz);
   // A small tolerance keeps a 4 Hz query rate on a 20 Hz camera at every 5th frame.
   if (last_keyframe_t_ns_ && frame.t_ns - *last_keyframe_t_ns_ < period_ns - period_ns / 20) return;
-  const features::FrameFeatures& features = frontend_->left();
+  const features::FrameFeatures& features = result.features;
   if (features.size() == 0) return;
   auto loan = keyframes_.loan();
   if (loan.has_error()) return;
@@ -192,7 +176,7 @@ void VioWorker::PublishKeyframe(const FrameMsg& frame, const vio::VioResult& res
   msg->sequence = ++keyframe_sequence_;
   msg->frame_sequence = frame.sequence;
   msg->t_ns = frame.t_ns;
-  StorePose(result.state.T_M_I, msg->q_M_I, msg->p_M_I);
+  StorePose(result.vio.state.T_M_I, msg->q_M_I, msg->p_M_I);
   msg->camera_index = 0;
   // The longest tracks first: they are the most stable corners and the ones mapped.
   std::vector<size_t> order(features.size());

@@ -1,9 +1,9 @@
 #pragma once
 
-// The VIO thread: takes each synchronized frame (after the IMU published before it), tracks
-// features (vio::VisualFrontend), runs the estimator, and publishes the odometry of every frame
-// and, at the localization rate, the tracked features of a frame for the localization thread.
-// Frames lost to the bounded queue are counted from sequence gaps.
+// The VIO thread: takes each synchronized frame (after the IMU published before it), runs the VIO
+// engine (vio::Odometry, configured by the `vio:` section of the daemon's config), and publishes
+// the odometry of every frame and, at the localization rate, the tracked features of a frame for
+// the localization thread. Frames lost to the bounded queue are counted from sequence gaps.
 
 #include <atomic>
 #include <memory>
@@ -17,8 +17,7 @@
 #include "daemon/pipeline_stats.h"
 #include "daemon/sequence_tracker.h"
 #include "daemon/topics.h"
-#include "shared/vio/vio_estimator.h"
-#include "shared/vio/visual_frontend.h"
+#include "shared/vio/odometry.h"
 
 namespace longmap::daemon {
 
@@ -38,17 +37,15 @@ class VioWorker {
   bool Idle() const { return !frames_.hasData(); }
 
  private:
-  VioWorker(const DaemonOptions& options, const sensors::Rig& rig, bool block, PipelineStats* stats,
-            std::unique_ptr<vio::VisualFrontend> frontend, vio::VioEstimator estimator);
+  VioWorker(const DaemonOptions& options, bool block, PipelineStats* stats,
+            std::unique_ptr<vio::Odometry> odometry);
   void DrainImu();
   void ProcessFrame(const FrameMsg& frame, int64_t taken_ns);
-  void PublishKeyframe(const FrameMsg& frame, const vio::VioResult& result);
+  void PublishKeyframe(const FrameMsg& frame, const vio::OdometryResult& result);
 
   DaemonOptions options_;
-  sensors::Rig rig_;
   PipelineStats* stats_;
-  std::unique_ptr<vio::VisualFrontend> frontend_;
-  vio::VioEstimator estimator_;
+  std::unique_ptr<vio::Odometry> engine_;
   iox::popo::Subscriber<FrameMsg> frames_;
   iox::popo::Subscriber<ImuBatchMsg> imu_;
   iox::popo::Publisher<OdometryMsg> odometry_;
@@ -58,7 +55,6 @@ class VioWorker {
   SequenceTracker imu_sequences_;
   uint64_t odometry_sequence_ = 0;
   uint64_t keyframe_sequence_ = 0;
-  int64_t last_imu_t_ns_ = 0;
   std::optional<int64_t> last_keyframe_t_ns_;
   uint64_t stall_after_frames_ = 0;  // 0: never
 };

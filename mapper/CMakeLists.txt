@@ -9,9 +9,9 @@ longmap_add_library(mapper
     build_pipeline/build_pipeline.cc
     build_pipeline/pipeline_options.cc
     ceres_solve.cc
-    ingest.cc
-    ingest_landmarks.cc
-    ingest_options.cc
+    ingest/ingest.cc
+    ingest/ingest_landmarks.cc
+    ingest/ingest_options.cc
     join.cc
     keyframing.cc
     landmark_merging/landmark_merging.cc

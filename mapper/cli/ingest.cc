@@ -1,5 +1,5 @@
 // longmap ingest DATASET -o MAP: VIO over an ASL recording into a single-session map
-// (mapper/ingest.h).
+// (mapper/ingest/ingest.h).
 
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +10,7 @@
 
 #include "mapper/cli/command.h"
 #include "mapper/cli/map_io.h"
-#include "mapper/ingest.h"
+#include "mapper/ingest/ingest.h"
 #include "shared/core/progress.h"
 #include "shared/core/resource_usage.h"
 #include "shared/io/calibration.h"
@@ -19,7 +19,7 @@
 namespace longmap::cli {
 namespace {
 
-io::Trajectory VertexTrajectory(const mapper::IngestResult& r) {
+io::Trajectory VertexTrajectory(const ingest::IngestResult& r) {
   io::Trajectory trajectory;
   trajectory.source_format = io::TrajectoryFormat::kTum;
   for (const map::VertexId& id : r.map.MissionVertices(r.mission_id)) {
@@ -33,8 +33,8 @@ io::Trajectory VertexTrajectory(const mapper::IngestResult& r) {
 }
 
 nlohmann::json SummaryJson(const std::string& dataset, const std::string& out,
-                           const mapper::IngestResult& r) {
-  const mapper::IngestTimings& t = r.timings;
+                           const ingest::IngestResult& r) {
+  const ingest::IngestTimings& t = r.timings;
   nlohmann::json j = {{"command", "ingest"},
                       {"dataset", dataset},
                       {"output", out},
@@ -105,13 +105,13 @@ int RunIngest(int argc, char** argv) {
     return app.exit(e);
   }
 
-  mapper::IngestOptions options;
+  ingest::IngestOptions options;
   if (!config.empty()) {
-    core::Expected<mapper::IngestOptions> loaded = mapper::LoadIngestOptions(config);
+    core::Expected<ingest::IngestOptions> loaded = ingest::LoadIngestOptions(config);
     if (!loaded.ok()) return Fail("ingest", loaded.status().ToString());
     options = *loaded;
   }
-  if (mono) options.use_stereo = false;
+  if (mono) options.vio.use_stereo = false;
   if (one_core) cv::setNumThreads(1);
   core::Expected<io::AslDataset> dataset = io::AslDataset::Open(dataset_path);
   if (!dataset.ok()) return Fail("ingest", dataset.status().ToString());
@@ -127,8 +127,8 @@ int RunIngest(int argc, char** argv) {
   progress_options.total = static_cast<int64_t>(dataset->frames(0).size());
   core::ProgressReporter progress(progress_options);
   const std::string name = std::filesystem::path(dataset_path).lexically_normal().filename().string();
-  core::Expected<mapper::IngestResult> result =
-      mapper::IngestDataset(*dataset, rig, options, name, &progress);
+  core::Expected<ingest::IngestResult> result =
+      ingest::IngestDataset(*dataset, rig, options, name, &progress);
   progress.Finish();
   if (!result.ok()) return Fail("ingest", result.status().ToString());
 

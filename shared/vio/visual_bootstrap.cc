@@ -10,8 +10,6 @@
 namespace longmap::vio {
 namespace {
 
-using ObservationSet = std::vector<std::unordered_map<uint64_t, Observation>>;
-
 bool LandmarkPoint(const sensors::Rig& rig, WindowState& state, const Landmark& l,
                    Eigen::Vector3d* X_V) {
   const WindowFrame* anchor = state.FindFrame(l.anchor_frame_id);

@@ -47,7 +47,7 @@ core::Expected<std::unique_ptr<VisualFrontend>> VisualFrontend::Create(
                            features::FeatureTracker::Create(rig.cameras[0].camera, options.tracker,
                                                             f->track_ids_.get()));
   f->tracker_.emplace(std::move(tracker));
-  if (options.stereo_enabled && rig.cameras.size() >= 2) {
+  if (rig.cameras.size() >= 2) {
     LONGMAP_ASSIGN_OR_RETURN(features::StereoMatcher stereo,
                              features::StereoMatcher::FromRig(rig, 0, 1, options.stereo));
     f->stereo_.emplace(std::move(stereo));

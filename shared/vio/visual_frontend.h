@@ -1,9 +1,9 @@
 #pragma once
 
-// The image side of VIO, shared by `longmap ingest` and the daemon: per frame, KLT tracks in
-// camera 0, seeded by the gyro's rotation since the previous frame, and their stereo matches in
-// camera 1 (a stereo match carries its left track's id), turned into the estimator's input
-// vio::FrameObservations. Synchronous and single-threaded, like the estimator it feeds.
+// The image side of VIO (vio::Odometry owns it): per frame, KLT tracks in camera 0, seeded by the
+// gyro's rotation since the previous frame, and, when the rig has a second camera, their stereo
+// matches in camera 1 (a stereo match carries its left track's id), turned into the estimator's
+// input vio::FrameObservations. Synchronous and single-threaded, like the estimator it feeds.
 // A track stereo-matched in the previous frame seeds its stereo search with that frame's
 // disparity (stereo_matcher.h: a shallower, cheaper search, the full one as the fallback).
 //
@@ -39,7 +39,6 @@ namespace longmap::vio {
 struct VisualFrontendOptions {
   features::FeatureTrackerOptions tracker;
   features::StereoMatcherOptions stereo;
-  bool stereo_enabled = true;   // match into camera 1 when the rig has one
   bool gyro_prediction = true;  // seed KLT and the 2-point RANSAC with the gyro's rotation
 
   core::Status Validate() const;
@@ -76,7 +75,7 @@ class VisualFrontend {
   void SetGyroBias(const Eigen::Vector3d& gyro_bias_radps) { gyro_bias_radps_ = gyro_bias_radps; }
 
   // images[c] is rig camera c (CV_8UC1, that camera's size); t_ns on the IMU clock, increasing.
-  // With stereo disabled only images[0] is read, but the output still has one list per camera.
+  // Cameras past the second are not read (their lists in the output stay empty).
   core::Expected<FrameObservations> Process(core::TimeNs t_ns, const std::vector<cv::Mat>& images);
 
   // The latest frame's camera-0 tracks and their camera-1 matches.

@@ -34,14 +34,24 @@ struct Observation {
   double sigma_px = 1.0;
 };
 
+// observations[c]: track id -> observation in camera c.
+using ObservationSet = std::vector<std::unordered_map<uint64_t, Observation>>;
+
+// A frame as the estimator took it in, before it joins the window (tracking) or the
+// initializer's buffer.
+struct PendingFrame {
+  int64_t id = 0;  // sequence number of the frame in the session
+  core::TimeNs t_ns = 0;
+  ObservationSet observations;
+};
+
 struct WindowFrame {
   int64_t id = 0;  // sequence number of the frame in the session
   core::TimeNs t_ns = 0;
   bool is_keyframe = false;
   PoseBlock pose = PoseBlock::Zero();                  // T_M_I
   SpeedBiasBlock speed_bias = SpeedBiasBlock::Zero();  // v_M, bg, ba
-  // observations[c]: track id -> observation in camera c.
-  std::vector<std::unordered_map<uint64_t, Observation>> observations;
+  ObservationSet observations;
   // From the previous frame of the window to this one (none for the oldest), and the raw samples
   // it was integrated from, to re-integrate when the bias estimate moves away.
   std::optional<ImuPreintegration> imu;

@@ -19,7 +19,8 @@ add_executable(features_bench features_bench.cc
                ${PROJECT_SOURCE_DIR}/tests/unit/features/textured_scene.cc)
 target_link_libraries(features_bench PRIVATE longmap::features opencv_imgproc benchmark::benchmark)
 
-# VIO core per frame on the synthetic stereo sequence (one thread): vio_bench [--duration-s S] [--mono].
+# The VIO engine per frame (vio::Odometry, one thread) on the synthetic sequence or a dataset:
+# vio_bench [--duration-s S] [--mono] | vio_bench --dataset DIR (its header comment says more).
 if(NOT TARGET longmap_vio_synthetic)  # defined by tests/unit/vio when tests are built
   add_library(longmap_vio_synthetic ${PROJECT_SOURCE_DIR}/tests/unit/vio/synthetic_vio_scene.cc
                                     ${PROJECT_SOURCE_DIR}/tests/unit/vio/vio_run.cc)

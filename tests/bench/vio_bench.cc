@@ -1,16 +1,20 @@
-// VIO speed per frame, printed as one JSON object. Two modes:
+// VIO speed per frame, printed as one JSON object, through the engine the daemon and
+// `longmap ingest` run (vio::Odometry). Two modes:
 //   vio_bench [--duration-s S] [--mono] [--set KEY=VALUE ...]
-//       the estimator alone (VioEstimator::AddFrame) on the synthetic sequence of tests/unit/vio;
+//       the estimator alone (Odometry::AddObservations) on the synthetic sequence of
+//       tests/unit/vio;
 //   vio_bench --dataset DIR [--mono] [--frames N] [--csv FILE] [--set KEY=VALUE ...]
-//       front end + estimator on an ASL recording (e.g. a `longmap sim city --stereo` session),
-//       as `longmap ingest` runs them: images are decoded before the run (decoding is not VIO
-//       work), OpenCV runs single-threaded, and every frame is timed as CPU time of this thread
-//       (on a shared machine the wall time measures the neighbours too). Pin it to a core for the
-//       per-core figure: `taskset -c 1 vio_bench --dataset ...`. --csv writes one line per frame;
-//       --set overrides an option for experiments (keys: see ApplySetting).
+//       front end + estimator (Odometry::AddFrame) on an ASL recording (e.g. a `longmap sim city
+//       --stereo` session), as `longmap ingest` runs them: images are decoded before the run
+//       (decoding is not VIO work), OpenCV runs single-threaded, and every frame is timed as CPU
+//       time of this thread (on a shared machine the wall time measures the neighbours too). Pin
+//       it to a core for the per-core figure: `taskset -c 1 vio_bench --dataset ...`. --csv writes
+//       one line per frame.
+// --set overrides a key of the `vio:` options tree (shared/vio/odometry_options_io.h) for
+// experiments, by its path: --set estimator.landmarks.max_landmarks=300
+// --set frontend.klt.window_size_px=11 (an unknown key or a bad value is an error).
 // Both print ms per frame p50 / p99 / max, split into keyframes and the rest, and the ATE (SE3
 // aligned for stereo, Sim3 for mono) as a check that speed was not bought with accuracy.
-
 
 #include <algorithm>
 #include <cstdio>
@@ -25,9 +29,10 @@
 
 #include "shared/core/resource_usage.h"
 #include "shared/core/se3.h"
+#include "shared/core/yaml_options.h"
 #include "shared/io/asl_dataset.h"
-#include "shared/vio/vio_estimator.h"
-#include "shared/vio/visual_frontend.h"
+#include "shared/vio/odometry.h"
+#include "shared/vio/odometry_options_io.h"
 #include "tests/unit/vio/synthetic_vio_scene.h"
 #include "tests/unit/vio/vio_run.h"
 
@@ -39,8 +44,6 @@ namespace vio = longmap::vio;
 double Max(const std::vector<double>& v) {
   return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
 }
-
-double ThreadCpuMs() { return longmap::core::NsToMilliseconds(longmap::core::ThreadCpuNs()); }
 
 void AddStats(const std::string& name, const std::vector<double>& v, nlohmann::json* out) {
   (*out)[name + "_p50"] = longmap::core::Percentile(v, 0.5);
@@ -66,38 +69,34 @@ bool GroundTruthAt(const longmap::io::Trajectory& gt, TimeNs t_ns, longmap::core
   return true;
 }
 
-// The options an experiment may override, KEY=VALUE; false for an unknown key.
-bool ApplySetting(const std::string& setting, vio::VisualFrontendOptions* frontend,
-                  vio::VioOptions* options) {
-  const size_t eq = setting.find('=');
-  if (eq == std::string::npos) return false;
-  const std::string key = setting.substr(0, eq);
-  const double value = std::atof(setting.c_str() + eq + 1);
-  const int int_value = static_cast<int>(value);
-  if (key == "max_iterations") {
-    options->optimizer.max_iterations = int_value;
-  } else if (key == "max_newest_only_iterations") {
-    options->optimizer.max_newest_only_iterations = int_value;
-  } else if (key == "max_landmarks") {
-    options->landmarks.max_landmarks = int_value;
-  } else if (key == "max_window_landmarks") {
-    options->landmarks.max_window_landmarks = int_value;
-  } else if (key == "compute_covariance") {
-    options->compute_covariance = int_value != 0;
-  } else if (key == "max_keyframes") {
-    options->max_keyframes = int_value;
-  } else if (key == "klt_window_size_px") {
-    frontend->tracker.klt.window_size_px = int_value;
-    frontend->stereo.klt.window_size_px = int_value;
-    frontend->stereo.seeded_klt.window_size_px = int_value;
-  } else if (key == "klt_max_level") {
-    frontend->tracker.klt.max_level = int_value;
-  } else if (key == "stereo_seeded_max_level") {
-    frontend->stereo.seeded_klt.max_level = int_value;
-  } else if (key == "max_features") {
-    frontend->tracker.detector.max_features = int_value;
-  } else {
-    return false;
+// Applies the --set overrides, PATH=VALUE with PATH the keys of the `vio:` tree joined by dots.
+bool ApplySettings(const std::vector<std::string>& settings, vio::OdometryOptions* options) {
+  for (const std::string& setting : settings) {
+    const size_t eq = setting.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "vio_bench: --set '%s': expected PATH=VALUE\n", setting.c_str());
+      return false;
+    }
+    YAML::Node root(YAML::NodeType::Map);
+    YAML::Node node = root;
+    const std::string path = setting.substr(0, eq);
+    for (size_t begin = 0;;) {
+      const size_t dot = path.find('.', begin);
+      const std::string key = path.substr(begin, dot == std::string::npos ? dot : dot - begin);
+      if (dot == std::string::npos) {
+        node[key] = setting.substr(eq + 1);
+        break;
+      }
+      node[key] = YAML::Node(YAML::NodeType::Map);
+      node.reset(node[key]);
+      begin = dot + 1;
+    }
+    longmap::core::YamlOptionsReader reader(root, "--set " + setting);
+    const longmap::core::Status status = vio::ReadOdometryOptions(&reader, options);
+    if (!status.ok()) {
+      std::fprintf(stderr, "vio_bench: %s\n", status.ToString().c_str());
+      return false;
+    }
   }
   return true;
 }
@@ -106,18 +105,33 @@ int RunSynthetic(double duration_s, bool mono, const std::vector<std::string>& s
   vio::testing::SceneOptions scene_options;
   scene_options.duration_s = duration_s;
   scene_options.stereo = !mono;
-  vio::VisualFrontendOptions unused_frontend;
-  vio::VioOptions options;
-  for (const std::string& setting : settings) {
-    if (!ApplySetting(setting, &unused_frontend, &options)) {
-      std::fprintf(stderr, "vio_bench: unknown setting '%s'\n", setting.c_str());
-      return 2;
-    }
-  }
+  vio::OdometryOptions options;
+  if (!ApplySettings(settings, &options)) return 2;
   const vio::testing::Scene scene = vio::testing::MakeScene(scene_options);
-  const vio::testing::RunResult run = vio::testing::RunEstimator(scene, options);
+  auto odometry = vio::Odometry::Create(scene.rig, options);
+  if (!odometry.ok()) {
+    std::fprintf(stderr, "vio_bench: %s\n", odometry.status().ToString().c_str());
+    return 1;
+  }
   std::vector<double> all, keyframes, others;
-  for (const vio::VioResult& r : run.results) {
+  std::vector<Eigen::Vector3d> p_est, p_true;
+  int lost = 0;
+  size_t next_imu = 0;
+  for (const vio::testing::SceneFrame& frame : scene.frames) {
+    while (next_imu < scene.imu.size() && scene.imu[next_imu].t_ns <= frame.observations.t_ns) {
+      if (!(*odometry)->AddImu(scene.imu[next_imu++]).ok()) return 1;
+    }
+    auto result = (*odometry)->AddObservations(frame.observations);
+    if (!result.ok()) {
+      std::fprintf(stderr, "vio_bench: %s\n", result.status().ToString().c_str());
+      return 1;
+    }
+    const vio::VioResult& r = result->vio;
+    if (r.status == vio::VioStatus::kLost) ++lost;
+    if (r.status == vio::VioStatus::kTracking) {
+      p_est.push_back(r.state.T_M_I.t());
+      p_true.push_back(frame.truth.T_M_I.t());
+    }
     if (r.status == vio::VioStatus::kInitializing) continue;
     all.push_back(r.timing.total_ms);
     (r.is_keyframe ? keyframes : others).push_back(r.timing.total_ms);
@@ -125,18 +139,18 @@ int RunSynthetic(double duration_s, bool mono, const std::vector<std::string>& s
   nlohmann::json out;
   out["sequence"] = mono ? "synthetic_mono_752x480" : "synthetic_stereo_752x480";
   out["duration_s"] = duration_s;
-  out["frames"] = run.results.size();
-  out["frames_tracked"] = run.p_est.size();
+  out["frames"] = scene.frames.size();
+  out["frames_tracked"] = p_est.size();
   out["keyframes"] = keyframes.size();
   AddStats("ms_per_frame", all, &out);
   AddStats("ms_per_keyframe", keyframes, &out);
   AddStats("ms_per_non_keyframe", others, &out);
-  if (run.p_est.size() >= 3) {
-    const vio::testing::TrajectoryScore s = vio::testing::ScoreTrajectory(run.p_est, run.p_true, mono);
+  if (p_est.size() >= 3) {
+    const vio::testing::TrajectoryScore s = vio::testing::ScoreTrajectory(p_est, p_true, mono);
     out["distance_m"] = s.distance_m;
     out["ate_rmse_m"] = s.ate_rmse_m;
   }
-  out["lost"] = run.num_lost;
+  out["lost"] = lost;
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }
@@ -149,25 +163,17 @@ int RunDataset(const std::string& path, bool mono, int max_frames, const std::st
     std::fprintf(stderr, "vio_bench: %s\n", dataset.status().ToString().c_str());
     return 1;
   }
-  longmap::sensors::Rig rig = dataset->rig();
-  const bool stereo = !mono && rig.cameras.size() >= 2;
-  rig.cameras.erase(rig.cameras.begin() + (stereo ? 2 : 1), rig.cameras.end());
-  vio::VisualFrontendOptions frontend_options;
-  frontend_options.stereo_enabled = stereo;
-  vio::VioOptions vio_options;
-  for (const std::string& setting : settings) {
-    if (!ApplySetting(setting, &frontend_options, &vio_options)) {
-      std::fprintf(stderr, "vio_bench: unknown setting '%s'\n", setting.c_str());
-      return 2;
-    }
-  }
-  auto frontend = vio::VisualFrontend::Create(rig, frontend_options);
-  auto estimator = vio::VioEstimator::Create(rig, vio_options);
-  if (!frontend.ok() || !estimator.ok()) {
-    std::fprintf(stderr, "vio_bench: %s%s\n", frontend.status().ToString().c_str(),
-                 estimator.status().ToString().c_str());
+  vio::OdometryOptions options;
+  options.use_stereo = !mono;
+  if (!ApplySettings(settings, &options)) return 2;
+  auto odometry = vio::Odometry::Create(dataset->rig(), options);
+  if (!odometry.ok()) {
+    std::fprintf(stderr, "vio_bench: %s\n", odometry.status().ToString().c_str());
     return 1;
   }
+  vio::Odometry& engine = **odometry;
+  const longmap::sensors::Rig& rig = engine.rig();
+  const bool stereo = rig.cameras.size() >= 2;
 
   // (cam0 index, cam1 index) of every frame, decoded up front.
   std::vector<std::pair<size_t, size_t>> frames;
@@ -203,28 +209,19 @@ int RunDataset(const std::string& path, bool mono, int max_frames, const std::st
   for (size_t f = 0; f < frames.size(); ++f) {
     const TimeNs t_ns = dataset->frames(0)[frames[f].first].t_ns + rig.time_offset_ns;
     while (next_imu < imu.size() && imu[next_imu].t_ns <= t_ns) {
-      (*frontend)->AddImu(imu[next_imu]);
-      if (!estimator->AddImu(imu[next_imu]).ok()) return 1;
+      if (!engine.AddImu(imu[next_imu]).ok()) return 1;
       ++next_imu;
     }
-    const double t0 = ThreadCpuMs();
-    auto observations = (*frontend)->Process(t_ns, images[f]);
-    const double t1 = ThreadCpuMs();
-    if (!observations.ok()) {
-      std::fprintf(stderr, "vio_bench: %s\n", observations.status().ToString().c_str());
-      return 1;
-    }
-    auto result = estimator->AddFrame(*observations);
-    const double t2 = ThreadCpuMs();
+    auto result = engine.AddFrame(t_ns, images[f]);
     if (!result.ok()) {
       std::fprintf(stderr, "vio_bench: %s\n", result.status().ToString().c_str());
       return 1;
     }
-    const vio::VioResult& r = *result;
+    const vio::VioResult& r = result->vio;
+    const vio::OdometryTiming& timing = result->timing;
     if (r.status == vio::VioStatus::kLost) ++lost;
     if (r.status == vio::VioStatus::kTracking) {
       ++tracked_frames;
-      (*frontend)->SetGyroBias(r.state.gyro_bias);
       longmap::core::SE3 T_W_I;
       if (dataset->ground_truth() && GroundTruthAt(*dataset->ground_truth(), t_ns, &T_W_I)) {
         p_est.push_back(r.state.T_M_I.t());
@@ -233,16 +230,16 @@ int RunDataset(const std::string& path, bool mono, int max_frames, const std::st
     }
     if (csv.is_open()) {
       csv << f << "," << vio::VioStatusName(r.status) << "," << (r.is_keyframe ? 1 : 0) << ","
-          << (t2 - t0) << "," << (t1 - t0) << "," << (t2 - t1) << "," << r.timing.solve_ms << ","
-          << r.timing.marginalization_ms << "," << r.num_tracked_landmarks << ","
-          << r.num_landmarks << "," << (*frontend)->left().size() << ","
-          << (*frontend)->right().size() << "\n";
+          << timing.total_cpu_ms() << "," << timing.frontend_cpu_ms << ","
+          << timing.estimator_cpu_ms << "," << r.timing.solve_ms << ","
+          << r.timing.marginalization_ms << "," << r.num_tracked_landmarks << "," << r.num_landmarks
+          << "," << result->features.size() << "," << result->stereo.size() << "\n";
     }
     if (r.status == vio::VioStatus::kInitializing) continue;
-    all.push_back(t2 - t0);
-    (r.is_keyframe ? keyframes : others).push_back(t2 - t0);
-    frontend_ms.push_back(t1 - t0);
-    vio_ms.push_back(t2 - t1);
+    all.push_back(timing.total_cpu_ms());
+    (r.is_keyframe ? keyframes : others).push_back(timing.total_cpu_ms());
+    frontend_ms.push_back(timing.frontend_cpu_ms);
+    vio_ms.push_back(timing.estimator_cpu_ms);
     solve_ms.push_back(r.timing.solve_ms);
     marg_ms.push_back(r.timing.marginalization_ms);
   }
@@ -254,7 +251,7 @@ int RunDataset(const std::string& path, bool mono, int max_frames, const std::st
   out["frames_tracked"] = tracked_frames;
   out["keyframes"] = keyframes.size();
   out["lost"] = lost;
-  out["resets"] = estimator->num_resets();
+  out["resets"] = engine.num_resets();
   out["timing"] = "thread CPU ms, OpenCV single-threaded";
   out["settings"] = settings;
   AddStats("ms_per_frame", all, &out);

@@ -223,10 +223,12 @@ class DaemonReplayTest : public ::testing::Test {
       std::this_thread::sleep_for(std::chrono::milliseconds(25));
     }
     ASSERT_TRUE(RoudiListening()) << "iox-roudi did not start: " << roudi_->err();
-    std::ofstream config(*dir_ / "daemon.yaml");
-    // 16 frames (0.8 s) of queue absorb VIO's initialization; sustained, VIO must keep up.
-    config << "dds: {domain: " << kDomain << "}\nroudi: {wait_timeout_s: 3.0}\n"
-           << "queues: {frames: 16}\n";
+    std::ofstream(*dir_ / "daemon.yaml") << BaseConfig();
+  }
+  // 16 frames (0.8 s) of queue absorb VIO's initialization; sustained, VIO must keep up.
+  static std::string BaseConfig() {
+    return "dds: {domain: " + std::to_string(kDomain) +
+           "}\nroudi: {wait_timeout_s: 3.0}\nqueues: {frames: 16}\n";
   }
   static void TearDownTestSuite() {
     if (roudi_ != nullptr && roudi_->pid > 0) {
@@ -427,6 +429,38 @@ TEST_F(DaemonReplayTest, LocalizesAgainstAMapOfAnotherSessionAndSurvivesMapReloa
   const double max_map_ate_rmse_m = 0.1;
   EXPECT_LT(report["ate"]["rmse_m"].get<double>(), max_map_ate_rmse_m);
   EXPECT_EQ(notify.Times("RELOADING=1").size(), 2u);
+}
+
+// A key of the config's `vio:` section reaches the engine the VIO thread runs: the landmark
+// budget caps the landmarks tracked per frame, as the report's vio section counts them. Both
+// runs as fast as the pipeline takes the replay (rate 0: nothing is dropped).
+TEST_F(DaemonReplayTest, AVioKeyOfTheConfigChangesWhatTheEngineTracks) {
+  constexpr int kMaxLandmarks = 40;
+  std::ofstream(Path("capped.yaml"))
+      << BaseConfig() << "vio:\n  estimator:\n    landmarks: {max_landmarks: " << kMaxLandmarks
+      << "}\n";
+  nlohmann::json reports[2];
+  const std::string configs[2] = {"daemon.yaml", "capped.yaml"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string report = Path("report_vio_" + std::to_string(k) + ".json");
+    Child daemon = Spawn({BinDir() + "/longmapd", "--config", Path(configs[k]), "--replay",
+                          Session(), "--rate", "0", "--report", report},
+                         {CycloneUri()}, Path("daemon_vio_" + std::to_string(k)));
+    ASSERT_EQ(daemon.Wait(/*timeout_s=*/120.0), 0) << daemon.err();
+    reports[k] = nlohmann::json::parse(ReadFile(report));
+    std::printf("%s: vio %s\n", configs[k].c_str(), reports[k]["vio"].dump().c_str());
+    EXPECT_EQ(reports[k]["exit_reason"], "end_of_replay");
+    EXPECT_EQ(reports[k]["frames_dropped"], 0);
+    EXPECT_GT(reports[k]["vio"]["tracking_frames"].get<int>(), 100);  // of 160
+  }
+  const nlohmann::json& defaults = reports[0]["vio"];
+  const nlohmann::json& capped = reports[1]["vio"];
+  EXPECT_LE(capped["max_tracked_landmarks"].get<int>(), kMaxLandmarks);
+  EXPECT_GT(capped["max_tracked_landmarks"].get<int>(), 0);
+  // The default budget (200) is far above: the key, not the data, made the difference.
+  EXPECT_GT(defaults["max_tracked_landmarks"].get<int>(), 2 * kMaxLandmarks);
+  EXPECT_GT(defaults["mean_tracked_landmarks"].get<double>(),
+            2.0 * capped["mean_tracked_landmarks"].get<double>());
 }
 
 TEST_F(DaemonReplayTest, WithoutRoudiItExitsAtOnceWithAClearMessage) {

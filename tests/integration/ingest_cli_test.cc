@@ -63,11 +63,11 @@ TEST_F(IngestCliTest, MissingDatasetAndUnknownConfigKeyFailWithTheirName) {
   EXPECT_FALSE(std::filesystem::exists(Path("m.lmap")));
 
   const std::string config = Path("ingest.yaml");
-  std::ofstream(config) << "vio:\n  max_keyframez: 3\n";
+  std::ofstream(config) << "vio:\n  estimator:\n    max_keyframez: 3\n";
   r = Run("ingest '" + Path("nothing") + "' -o '" + Path("m.lmap") + "' --config '" + config + "'");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("ingest.yaml:2"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("vio.max_keyframez"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ingest.yaml:3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("vio.estimator.max_keyframez"), std::string::npos) << r.err;
 }
 
 }  // namespace

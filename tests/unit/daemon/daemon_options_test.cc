@@ -21,6 +21,10 @@ TEST(DaemonOptionsTest, ShippedConfigParsesToTheDocumentedDefaults) {
   EXPECT_EQ(parsed->topics.status, "rt/longmap/status");
   EXPECT_EQ(parsed->dds.history_depth, 10);
   EXPECT_TRUE(parsed->threads.vio.cpus.empty());
+  EXPECT_EQ(parsed->vio.use_stereo, defaults.vio.use_stereo);
+  EXPECT_EQ(parsed->vio.estimator.landmarks.max_landmarks,
+            defaults.vio.estimator.landmarks.max_landmarks);
+  EXPECT_TRUE(parsed->vio.estimator.compute_covariance);  // rt/longmap/odom carries it
   // A daemon needs a source: the shipped file leaves it to the robot's config or --replay.
   DaemonOptions with_replay = *parsed;
   with_replay.replay = "/data/session";
@@ -47,6 +51,35 @@ TEST(DaemonOptionsTest, ReadsNestedKeysAndResolvesPathsAgainstTheFile) {
   EXPECT_EQ(parsed->fusion.max_tilt_deg, 1.5);
   EXPECT_EQ(parsed->localization.rate_hz, 2.5);
   EXPECT_TRUE(parsed->Validate().ok()) << parsed->Validate().ToString();
+}
+
+TEST(DaemonOptionsTest, ReadsTheVioSectionWithTheEngineReader) {
+  const auto parsed = ParseDaemonOptions(
+      "vio:\n"
+      "  use_stereo: false\n"
+      "  frontend: {detector: {max_features: 400}}\n"
+      "  estimator: {landmarks: {max_landmarks: 40}}\n"
+      "  init: {static_start: {window_s: 0.8}}\n",
+      "d.yaml");
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_FALSE(parsed->vio.use_stereo);
+  EXPECT_EQ(parsed->vio.frontend.tracker.detector.max_features, 400);
+  EXPECT_EQ(parsed->vio.estimator.landmarks.max_landmarks, 40);
+  EXPECT_EQ(parsed->vio.init.static_start.window_s, 0.8);
+  EXPECT_EQ(parsed->vio.estimator.max_keyframes, vio::VioEstimatorOptions{}.max_keyframes);
+
+  const auto unknown = ParseDaemonOptions(
+      "queues: {frames: 4}\nvio:\n  estimator:\n    landmarks: {max_landmarkz: 40}\n", "d.yaml");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().message(),
+            "d.yaml:4: key 'vio.estimator.landmarks.max_landmarkz' is not a known option");
+  // Read as written, refused by Validate() (longmapd prefixes the config's path).
+  auto invalid = ParseDaemonOptions("vio: {estimator: {max_keyframes: 1}}\n", "d.yaml");
+  ASSERT_TRUE(invalid.ok()) << invalid.status().ToString();
+  invalid->replay = "/data/session";
+  EXPECT_EQ(invalid->Validate().message(),
+            "vio: OdometryOptions: VioEstimatorOptions: field 'max_keyframes': expected >= 2, got "
+            "1.000000");
 }
 
 TEST(DaemonOptionsTest, UnknownKeyIsAnErrorNamingFileLineAndKey) {

@@ -78,7 +78,7 @@ TEST(OdomCovariance, EstimatorOutputBecomesAFiniteSymmetricPositiveDefiniteOdomC
   vio::testing::SceneOptions scene_options;
   scene_options.duration_s = 4.0;
   const vio::testing::Scene scene = vio::testing::MakeScene(scene_options);
-  const vio::testing::RunResult run = vio::testing::RunEstimator(scene, vio::VioOptions{});
+  const vio::testing::RunResult run = vio::testing::RunEstimator(scene, vio::VioEstimatorOptions{});
   const vio::VioResult& last = run.results.back();
   ASSERT_EQ(last.status, vio::VioStatus::kTracking);
   ASSERT_TRUE(last.covariance.has_value());

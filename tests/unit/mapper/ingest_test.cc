@@ -11,7 +11,7 @@
 #include <memory>
 #include <set>
 
-#include "mapper/ingest.h"
+#include "mapper/ingest/ingest.h"
 #include "shared/core/resource_usage.h"
 #include "shared/core/yaml_options.h"
 #include "shared/io/asl_dataset.h"
@@ -23,7 +23,7 @@
 #include "shared/sim/sim_rig.h"
 #include "shared/sim/walk_trajectory.h"
 
-namespace longmap::mapper {
+namespace longmap::ingest {
 namespace {
 
 constexpr double kDurationS = 5.0;
@@ -52,8 +52,8 @@ IngestOptions TestOptions() {
   IngestOptions options;
   options.id_seed = 42;
   // A quarter of the pixels: a budget that keeps maplab's feature density.
-  options.frontend.tracker.detector.max_features = 300;
-  options.frontend.tracker.detector.border_px = 13;
+  options.vio.frontend.tracker.detector.max_features = 300;
+  options.vio.frontend.tracker.detector.border_px = 13;
   return options;
 }
 
@@ -271,20 +271,23 @@ TEST_F(IngestTest, GoodLandmarksLieOnTheSimulatedSurfaces) {
 }
 
 TEST(IngestOptionsTest, UnknownKeyInTheYamlIsAnErrorNamingFileLineAndKey) {
-  core::Expected<YAML::Node> node =
-      core::LoadYamlString("use_stereo: true\nfeatures:\n  max_featurez: 10\n", "ingest.yaml");
+  core::Expected<YAML::Node> node = core::LoadYamlString(
+      "id_seed: 1\nvio:\n  frontend:\n    detector: {max_featurez: 10}\n", "ingest.yaml");
   ASSERT_TRUE(node.ok());
   core::YamlOptionsReader reader(*node, "ingest.yaml");
   IngestOptions options;
   const core::Status status = ReadIngestOptions(&reader, &options);
   ASSERT_FALSE(status.ok());
-  EXPECT_NE(status.message().find("ingest.yaml:3"), std::string::npos) << status.message();
-  EXPECT_NE(status.message().find("features.max_featurez"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find("ingest.yaml:4"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find("vio.frontend.detector.max_featurez"), std::string::npos)
+      << status.message();
 }
 
 TEST(IngestOptionsTest, ValuesAreReadAndInvalidOnesRejected) {
   core::Expected<YAML::Node> node = core::LoadYamlString(
-      "use_stereo: false\nid_seed: 9\nfeatures: {max_features: 123}\nvio: {max_keyframes: 9}\n"
+      "id_seed: 9\n"
+      "vio: {use_stereo: false, frontend: {detector: {max_features: 123}},\n"
+      "      estimator: {max_keyframes: 9}}\n"
       "landmarks: {min_vertices: 3}\n",
       "ingest.yaml");
   ASSERT_TRUE(node.ok());
@@ -292,10 +295,12 @@ TEST(IngestOptionsTest, ValuesAreReadAndInvalidOnesRejected) {
   IngestOptions options;
   const core::Status status = ReadIngestOptions(&reader, &options);
   ASSERT_TRUE(status.ok()) << status.ToString();
-  EXPECT_FALSE(options.use_stereo);
+  EXPECT_FALSE(options.vio.use_stereo);
   EXPECT_EQ(options.id_seed, 9u);
-  EXPECT_EQ(options.frontend.tracker.detector.max_features, 123);
-  EXPECT_EQ(options.vio.max_keyframes, 9);
+  EXPECT_EQ(options.vio.frontend.tracker.detector.max_features, 123);
+  EXPECT_EQ(options.vio.estimator.max_keyframes, 9);
+  // Ingest's default: no state covariance (the map keeps none), unless the yaml asks for it.
+  EXPECT_FALSE(options.vio.estimator.compute_covariance);
   EXPECT_EQ(options.landmarks.min_vertices, 3);
 
   IngestOptions bad;
@@ -310,11 +315,13 @@ TEST(IngestOptionsTest, DefaultConfigFileHoldsTheDefaults) {
       LoadIngestOptions(std::string(LONGMAP_SOURCE_DIR) + "/config/mapper/ingest.yaml");
   ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
   const IngestOptions defaults;
-  EXPECT_EQ(loaded->use_stereo, defaults.use_stereo);
-  EXPECT_EQ(loaded->frontend.tracker.detector.max_features,
-            defaults.frontend.tracker.detector.max_features);
-  EXPECT_EQ(loaded->vio.max_keyframes, defaults.vio.max_keyframes);
-  EXPECT_EQ(loaded->vio.keyframes.min_parallax_px, defaults.vio.keyframes.min_parallax_px);
+  EXPECT_EQ(loaded->vio.use_stereo, defaults.vio.use_stereo);
+  EXPECT_EQ(loaded->vio.frontend.tracker.detector.max_features,
+            defaults.vio.frontend.tracker.detector.max_features);
+  EXPECT_EQ(loaded->vio.estimator.max_keyframes, defaults.vio.estimator.max_keyframes);
+  EXPECT_EQ(loaded->vio.estimator.keyframes.min_parallax_px,
+            defaults.vio.estimator.keyframes.min_parallax_px);
+  EXPECT_EQ(loaded->vio.estimator.compute_covariance, defaults.vio.estimator.compute_covariance);
   EXPECT_EQ(loaded->landmarks.quality.min_observers, defaults.landmarks.quality.min_observers);
   EXPECT_EQ(loaded->landmarks.max_reprojection_error_px,
             defaults.landmarks.max_reprojection_error_px);
@@ -341,4 +348,4 @@ TEST(PercentileTest, NearestRank) {
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::ingest

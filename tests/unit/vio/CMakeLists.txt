@@ -13,5 +13,10 @@ longmap_add_test(vio_frontend_test visual_frontend_test.cc ../features/textured_
   LIBS longmap::vio opencv_imgproc)
 # Long runs, landmark starvation and nuisances (few features, blur, lighting).
 longmap_add_test(vio_robustness_test landmark_budget_test.cc long_run_test.cc rendered_nuisance_test.cc
-  corridor_scene.cc
+  corridor_scene.cc rendered_walk.cc
   LIBS longmap::vio longmap::sim longmap_vio_synthetic)
+# The engine (odometry.h) against its parts by hand on a rendered walk, and its options reader with
+# the shipped configs that carry a `vio:` section.
+longmap_add_test(vio_odometry_test odometry_test.cc odometry_options_io_test.cc rendered_walk.cc
+  LIBS longmap::vio longmap::sim longmap_vio_synthetic)
+target_compile_definitions(vio_odometry_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

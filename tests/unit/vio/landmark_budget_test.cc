@@ -181,7 +181,7 @@ TEST(LandmarkBudget, LongStraightRunKeepsItsLandmarksTracked) {
   scene_options.duration_s = 40.0;
   scene_options.max_features = 500;
   const testing::Scene scene = testing::MakeCorridorScene(scene_options);
-  VioOptions options;
+  VioEstimatorOptions options;
   const testing::RunResult run = testing::RunEstimator(scene, options);
   ASSERT_GE(run.first_tracking_frame, 0);
   EXPECT_EQ(run.num_lost, 0);

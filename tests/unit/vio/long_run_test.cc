@@ -55,7 +55,7 @@ TEST(VioLongRun, FiveMinutesAroundACorridorLoopWithoutDivergence) {
   // 300 s at 10 Hz: 3.75 laps of a 120 m rounded square, 450 m.
   const testing::CorridorOptions scene_options = LoopOptions(300.0, 10.0);
   const testing::Scene scene = testing::MakeCorridorScene(scene_options);
-  const testing::RunResult run = testing::RunEstimator(scene, VioOptions{});
+  const testing::RunResult run = testing::RunEstimator(scene, VioEstimatorOptions{});
   ASSERT_GE(run.first_tracking_frame, 0);
   EXPECT_LE(run.first_tracking_frame, /*max_frames_to_initialize=*/20);
   EXPECT_EQ(run.num_lost, 0);
@@ -102,7 +102,8 @@ TEST(VioLongRun, FrameStretchesWithAHandfulOfFeaturesDegradeAndRecover) {
   scene_options.dropouts = {{stretches[0].begin_s, stretches[0].end_s, /*max_features=*/3},
                             {stretches[1].begin_s, stretches[1].end_s, /*max_features=*/4}};
   const testing::Scene scene = testing::MakeCorridorScene(scene_options);
-  const VioOptions options;
+  const VioEstimatorOptions options;
+  const InitializerOptions init;
   const testing::RunResult run = testing::RunEstimator(scene, options);
   ASSERT_GE(run.first_tracking_frame, 0);
   ExpectPlausible(scene, run, /*max_speed_mps=*/4.0, /*max_step_m=*/0.5);
@@ -116,7 +117,7 @@ TEST(VioLongRun, FrameStretchesWithAHandfulOfFeaturesDegradeAndRecover) {
     const VioResult& r = run.results[f];
     for (const Stretch& s : stretches) {
       if (t_of(f) >= s.begin_s && t_of(f) < s.end_s && r.status == VioStatus::kTracking) {
-        EXPECT_LT(r.num_tracked_landmarks, options.min_tracked_landmarks) << t_of(f) << " s";
+        EXPECT_LT(r.num_tracked_landmarks, options.health.min_tracked_landmarks) << t_of(f) << " s";
       }
     }
     if (r.status != VioStatus::kLost) continue;
@@ -128,14 +129,15 @@ TEST(VioLongRun, FrameStretchesWithAHandfulOfFeaturesDegradeAndRecover) {
   std::vector<size_t> recovered;
   for (size_t k = 0; k < stretches.size(); ++k) {
     EXPECT_GE(t_of(lost[k]), stretches[k].begin_s);
-    EXPECT_LE(t_of(lost[k]), stretches[k].begin_s + (options.max_weak_frames + 2) * frame_s);
+    EXPECT_LE(t_of(lost[k]), stretches[k].begin_s + (options.health.max_weak_frames + 2) * frame_s);
     size_t f = lost[k];
     while (f < run.results.size() && run.results[f].status != VioStatus::kTracking) ++f;
     ASSERT_LT(f, run.results.size()) << "never reinitialized after " << stretches[k].end_s;
     std::printf("stretch %.1f-%.1f s: lost at %.2f s, tracking again at %.2f s\n",
                 stretches[k].begin_s, stretches[k].end_s, t_of(lost[k]), t_of(f));
-    // The dynamic start needs init_window_s of frames with features.
-    EXPECT_LT(t_of(f), stretches[k].end_s + options.init_window_s + /*max_reinit_delay_s=*/0.5);
+    // The dynamic start needs dynamic_start.window_s of frames with features.
+    EXPECT_LT(t_of(f),
+              stretches[k].end_s + init.dynamic_start.window_s + /*max_reinit_delay_s=*/0.5);
     recovered.push_back(f);
   }
   EXPECT_EQ(run.results.back().num_resets, 2);

@@ -258,7 +258,7 @@ TEST(StateCovarianceTracker, StereoRunIsConsistentAndGrowsOnlyInTheUnobservableD
   scene_options.duration_s = 20.0;
   scene_options.seed = 3;
   const testing::Scene scene = testing::MakeScene(scene_options);
-  const testing::RunResult run = testing::RunEstimator(scene, VioOptions{});
+  const testing::RunResult run = testing::RunEstimator(scene, VioEstimatorOptions{});
   ASSERT_GE(run.first_tracking_frame, 0);
   ASSERT_EQ(run.num_lost, 0);
   const size_t first = static_cast<size_t>(run.first_tracking_frame);
@@ -307,7 +307,7 @@ TEST(StateCovarianceTracker, StereoRunIsConsistentAndGrowsOnlyInTheUnobservableD
   // Unobservable in VIO: position and yaw grow; observable through gravity: roll and pitch.
   EXPECT_GT(late.position_m2, 1.1 * early.position_m2);
   EXPECT_GT(late.yaw_rad2, 2.0 * early.yaw_rad2);
-  const double max_tilt_sigma_rad = 0.03;  // VioOptions::prior_tilt_sigma_rad, the start's
+  const double max_tilt_sigma_rad = 0.03;  // InitialPriorOptions::tilt_sigma_rad, the start's
   for (const Spread& s : spreads) EXPECT_LT(std::sqrt(s.tilt_rad2), max_tilt_sigma_rad);
 }
 
@@ -315,7 +315,7 @@ TEST(StateCovarianceTracker, OffWhenNotAskedFor) {
   testing::SceneOptions scene_options;
   scene_options.duration_s = 3.0;
   const testing::Scene scene = testing::MakeScene(scene_options);
-  VioOptions options;
+  VioEstimatorOptions options;
   options.compute_covariance = false;
   const testing::RunResult run = testing::RunEstimator(scene, options);
   ASSERT_GE(run.first_tracking_frame, 0);

@@ -24,7 +24,7 @@ TEST(VioEstimator, StereoTracksTheTrajectory) {
   SceneOptions scene_options;
   scene_options.duration_s = 30.0;
   const testing::Scene scene = MakeScene(scene_options);
-  const testing::RunResult run = RunEstimator(scene, VioOptions{});
+  const testing::RunResult run = RunEstimator(scene, VioEstimatorOptions{});
   ASSERT_GE(run.first_tracking_frame, 0);
   EXPECT_LE(run.first_tracking_frame, /*max_frames_to_initialize=*/30);
   EXPECT_EQ(run.num_lost, 0);
@@ -42,7 +42,7 @@ TEST(VioEstimator, MonoTracksTheTrajectoryUpToScale) {
   scene_options.stereo = false;
   scene_options.duration_s = 30.0;
   const testing::Scene scene = MakeScene(scene_options);
-  const testing::RunResult run = RunEstimator(scene, VioOptions{});
+  const testing::RunResult run = RunEstimator(scene, VioEstimatorOptions{});
   ASSERT_GE(run.first_tracking_frame, 0);
   EXPECT_EQ(run.num_lost, 0);
   const testing::TrajectoryScore score = ScoreTrajectory(run.p_est, run.p_true, true);
@@ -64,7 +64,7 @@ TEST(VioEstimator, StereoStaysBoundedOverALongerRun) {
   scene_options.duration_s = 90.0;
   scene_options.seed = 8;
   const testing::Scene scene = MakeScene(scene_options);
-  const testing::RunResult run = RunEstimator(scene, VioOptions{});
+  const testing::RunResult run = RunEstimator(scene, VioEstimatorOptions{});
   EXPECT_EQ(run.num_lost, 0);
   const testing::TrajectoryScore score = ScoreTrajectory(run.p_est, run.p_true, false);
   Report("stereo 90 s", score);
@@ -83,7 +83,7 @@ TEST(VioEstimator, ReportsLossAndRecoversAfterABlackout) {
   scene_options.blackout_begin_s = 10.0;  // the cameras see nothing for 1.5 s
   scene_options.blackout_end_s = 11.5;
   const testing::Scene scene = MakeScene(scene_options);
-  const testing::RunResult run = RunEstimator(scene, VioOptions{});
+  const testing::RunResult run = RunEstimator(scene, VioEstimatorOptions{});
   int lost_frame = -1, recovered_frame = -1;
   for (size_t f = 0; f < run.results.size(); ++f) {
     const VioResult& r = run.results[f];
@@ -122,7 +122,7 @@ TEST(VioEstimator, StaticStartInitializesFromTheStillImu) {
   scene_options.still = true;
   scene_options.duration_s = 4.0;
   const testing::Scene scene = MakeScene(scene_options);
-  const testing::RunResult run = RunEstimator(scene, VioOptions{});
+  const testing::RunResult run = RunEstimator(scene, VioEstimatorOptions{});
   ASSERT_GE(run.first_tracking_frame, 0);
   // static_window_s = 0.5 s of IMU at 20 Hz frames.
   EXPECT_LE(run.first_tracking_frame, /*max_frames_to_initialize=*/12);
@@ -145,7 +145,7 @@ TEST(VioEstimator, MarginalizationWaitsForTheFrameAfterTheKeyframe) {
   SceneOptions scene_options;
   scene_options.duration_s = 12.0;
   const testing::Scene scene = MakeScene(scene_options);
-  VioOptions options;
+  VioEstimatorOptions options;
   options.max_keyframes = 8;  // the fewest the dynamic start's 8 frames allow
   auto estimator = VioEstimator::Create(scene.rig, options);
   ASSERT_TRUE(estimator.ok());
@@ -179,7 +179,7 @@ TEST(VioEstimator, RejectsMalformedInputWithAMessage) {
   SceneOptions scene_options;
   scene_options.duration_s = 1.0;
   const testing::Scene scene = MakeScene(scene_options);
-  auto estimator = VioEstimator::Create(scene.rig, VioOptions{});
+  auto estimator = VioEstimator::Create(scene.rig, VioEstimatorOptions{});
   ASSERT_TRUE(estimator.ok());
   VioEstimator& vio = estimator.value();
   sensors::ImuSample s;
@@ -200,10 +200,19 @@ TEST(VioEstimator, RejectsMalformedInputWithAMessage) {
   ASSERT_TRUE(vio.AddFrame(frame).ok());
   EXPECT_EQ(vio.AddFrame(frame).status().message(),
             "AddFrame: t_ns=200 is not after the previous frame's 200");
-  VioOptions bad;
+  VioEstimatorOptions bad;
   bad.max_keyframes = 1;
   EXPECT_EQ(VioEstimator::Create(scene.rig, bad).status().message(),
-            "VioOptions: field 'max_keyframes': expected >= 2, got 1.000000");
+            "VioEstimatorOptions: field 'max_keyframes': expected >= 2, got 1.000000");
+  InitializerOptions long_start;
+  long_start.dynamic_start.frames = 11;
+  EXPECT_EQ(VioEstimator::Create(scene.rig, VioEstimatorOptions{}, long_start).status().message(),
+            "InitializerOptions.dynamic_start: field 'frames': expected <= the estimator's "
+            "max_keyframes (10), got 11");
+  long_start.dynamic_start.frames = 2;
+  EXPECT_EQ(VioEstimator::Create(scene.rig, VioEstimatorOptions{}, long_start).status().message(),
+            "InitializerOptions.dynamic_start: DynamicStartOptions: field 'frames': expected >= 3, "
+            "got 2.000000");
 }
 
 }  // namespace

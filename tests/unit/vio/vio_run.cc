@@ -7,8 +7,9 @@
 
 namespace longmap::vio::testing {
 
-RunResult RunEstimator(const Scene& scene, const VioOptions& options) {
-  auto estimator = VioEstimator::Create(scene.rig, options);
+RunResult RunEstimator(const Scene& scene, const VioEstimatorOptions& options,
+                       const InitializerOptions& init) {
+  auto estimator = VioEstimator::Create(scene.rig, options, init);
   LONGMAP_CHECK(estimator.ok(), estimator.status().ToString());
   RunResult run;
   size_t next_imu = 0;

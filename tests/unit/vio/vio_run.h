@@ -18,7 +18,8 @@ struct RunResult {
   int num_lost = 0;
 };
 
-RunResult RunEstimator(const Scene& scene, const VioOptions& options);
+RunResult RunEstimator(const Scene& scene, const VioEstimatorOptions& options,
+                       const InitializerOptions& init = {});
 
 struct TrajectoryScore {
   double ate_rmse_m = 0.0;

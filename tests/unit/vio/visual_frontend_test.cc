@@ -153,17 +153,17 @@ TEST_F(VisualFrontendTest, RejectsMissingImagesAndTimeGoingBackwards) {
             "VisualFrontend::Process: t_ns=10 is not after the previous frame's 10");
 }
 
-TEST_F(VisualFrontendTest, MonoFrontendReadsCameraZeroOnlyAndStillReportsEveryCamera) {
-  VisualFrontendOptions options;
-  options.stereo_enabled = false;
-  auto frontend = VisualFrontend::Create(rig_, options);
+TEST_F(VisualFrontendTest, OnAOneCameraRigItReadsCameraZeroOnly) {
+  // Mono on a stereo rig: vio::Odometry hands the front end the rig's camera 0 alone.
+  sensors::Rig mono = rig_;
+  mono.cameras.pop_back();
+  auto frontend = VisualFrontend::Create(mono, VisualFrontendOptions{});
   ASSERT_TRUE(frontend.ok());
   EXPECT_FALSE((*frontend)->stereo());
   auto frame = (*frontend)->Process(10, {Render(core::SE3())[0]});
   ASSERT_TRUE(frame.ok()) << frame.status().ToString();
-  ASSERT_EQ(frame->cameras.size(), 2u);
+  ASSERT_EQ(frame->cameras.size(), 1u);
   EXPECT_GT(frame->cameras[0].size(), 500u);
-  EXPECT_TRUE(frame->cameras[1].empty());
 }
 
 }  // namespace

@@ -5,7 +5,8 @@
 // vertex poses (which stay fixed here).
 //
 // Per track:
-//   1. linear N-view triangulation of all its observations (TriangulateRays, triangulation.h);
+//   1. linear N-view triangulation of all its observations (TriangulateRays,
+//      mapper/triangulation.h);
 //   2. up to two rounds of: drop the observations whose reprojection error exceeds
 //      max_reprojection_error_px (or that see the point behind the camera), re-triangulate the
 //      rest. KLT drift and a wrong stereo match show up here; a track that loses more than half
@@ -13,7 +14,7 @@
 //   3. kept if min_observations observations from min_vertices distinct vertices remain.
 // Then all landmarks are refined together with RetriangulateLandmarks (Levenberg-Marquardt on the
 // reprojection errors) and the observations the refined point still cannot explain are dropped
-// once more; maplab's quality rules (landmark_quality.h) mark each landmark good or bad.
+// once more; maplab's quality rules (mapper/landmark_quality.h) mark each landmark good or bad.
 
 #include <cstdint>
 #include <unordered_map>
@@ -24,7 +25,7 @@
 #include "shared/map/id.h"
 #include "shared/map/map.h"
 
-namespace longmap::mapper {
+namespace longmap::ingest {
 
 struct TrackLandmarkOptions {
   int min_observations = 2;                // observations a landmark keeps at least (count)
@@ -33,7 +34,7 @@ struct TrackLandmarkOptions {
   double min_ray_angle_deg = 0.1;          // linear triangulation rejects less parallax (deg)
   double max_reprojection_error_px = 3.0;  // observations beyond this are dropped (px)
   int max_refinement_iterations = 10;      // Levenberg-Marquardt iterations per landmark
-  LandmarkQualityOptions quality;
+  mapper::LandmarkQualityOptions quality;
 
   core::Status Validate() const;
 };
@@ -73,4 +74,4 @@ core::Expected<TrackLandmarkStats> AddTrackLandmarks(
     const std::vector<std::vector<map::Observation>>& tracks, const map::MissionId& mission_id,
     const TrackLandmarkOptions& options, map::IdGenerator* ids, map::Map* map);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::ingest

@@ -1,4 +1,4 @@
-#include "mapper/ingest_landmarks.h"
+#include "mapper/ingest/ingest_landmarks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "mapper/triangulation.h"
 #include "shared/core/text.h"
 
-namespace longmap::mapper {
+namespace longmap::ingest {
 namespace {
 
 struct Ray {
@@ -37,7 +37,7 @@ std::optional<Eigen::Vector3d> Triangulate(const std::vector<Ray>& rays, double 
     centres.push_back(r.centre_M);
     bearings.push_back(r.bearing_M);
   }
-  return TriangulateRays(centres, bearings, min_angle_deg);
+  return mapper::TriangulateRays(centres, bearings, min_angle_deg);
 }
 
 int CountVertices(const std::vector<Ray>& rays) {
@@ -164,12 +164,12 @@ core::Expected<TrackLandmarkStats> AddTrackLandmarks(
   }
 
   // Joint refinement, then the observations the refined points cannot explain.
-  TriangulationOptions refine;
+  mapper::TriangulationOptions refine;
   refine.min_observations = options.min_observations;
   refine.max_iterations = options.max_refinement_iterations;
   refine.min_ray_angle_deg = options.min_ray_angle_deg;
   refine.quality = options.quality;
-  LONGMAP_RETURN_IF_ERROR(RetriangulateLandmarks(map, refine).status());
+  LONGMAP_RETURN_IF_ERROR(mapper::RetriangulateLandmarks(map, refine).status());
   std::vector<map::LandmarkId> mission_landmarks;
   for (const auto& [id, l] : map->landmarks()) {
     if (l.mission_id == mission_id) mission_landmarks.push_back(id);
@@ -208,11 +208,11 @@ core::Expected<TrackLandmarkStats> AddTrackLandmarks(
     error_count += static_cast<int64_t>(errors.size());
   }
   if (error_count > 0) stats.mean_reprojection_error_px = error_sum_px / error_count;
-  LONGMAP_ASSIGN_OR_RETURN(const LandmarkQualityResult quality,
-                           UpdateLandmarkQuality(map, options.quality));
+  LONGMAP_ASSIGN_OR_RETURN(const mapper::LandmarkQualityResult quality,
+                           mapper::UpdateLandmarkQuality(map, options.quality));
   stats.good = quality.good;
   stats.bad = quality.bad;
   return stats;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::ingest

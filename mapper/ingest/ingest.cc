@@ -1,31 +1,21 @@
-#include "mapper/ingest.h"
+#include "mapper/ingest/ingest.h"
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <utility>
 
-
-#include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
 #include "shared/eval/ate.h"
 
-namespace longmap::mapper {
+namespace longmap::ingest {
 namespace {
 
 double MsSince(core::TimeNs start_ns) {
   return core::NsToMilliseconds(core::MonotonicClock::Instance().NowNs() - start_ns);
 }
 core::TimeNs Now() { return core::MonotonicClock::Instance().NowNs(); }
-
-// The rig the VIO and the mission use: camera 0, plus camera 1 for stereo (the front end reads
-// no further cameras, and a vertex has one frame per mission camera).
-sensors::Rig VioRig(const sensors::Rig& rig, bool use_stereo) {
-  sensors::Rig out = rig;
-  const size_t keep = std::min<size_t>(rig.cameras.size(), use_stereo ? 2 : 1);
-  out.cameras.erase(out.cameras.begin() + static_cast<std::ptrdiff_t>(keep), out.cameras.end());
-  return out;
-}
 
 // T_W_I of the ground truth at t_ns, interpolated between the two poses around it when they
 // are at most max_gap_ns apart.
@@ -122,20 +112,17 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
                                            const std::string& mission_name,
                                            core::ProgressReporter* progress) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
-  LONGMAP_RETURN_IF_ERROR(rig.Validate());
-  const bool stereo = options.use_stereo && rig.cameras.size() >= 2;
-  const sensors::Rig vio_rig = VioRig(rig, stereo);
+  LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<vio::Odometry> odometry,
+                           vio::Odometry::Create(rig, options.vio));
+  // The rig the engine runs on (camera 0, plus camera 1 for stereo) is the mission's: a vertex has
+  // one frame per camera the engine tracked in.
+  const sensors::Rig& vio_rig = odometry->rig();
+  const bool stereo = vio_rig.cameras.size() >= 2;
   if (dataset.num_cameras() < vio_rig.cameras.size()) {
     return core::InvalidArgument("ingest: the rig has " + std::to_string(vio_rig.cameras.size()) +
                                  " cameras in use, the dataset '" + dataset.mav0_dir() + "' " +
                                  std::to_string(dataset.num_cameras()));
   }
-  vio::VisualFrontendOptions frontend_options = options.frontend;
-  frontend_options.stereo_enabled = stereo;
-  LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<vio::VisualFrontend> frontend,
-                           vio::VisualFrontend::Create(vio_rig, frontend_options));
-  LONGMAP_ASSIGN_OR_RETURN(vio::VioEstimator estimator,
-                           vio::VioEstimator::Create(vio_rig, options.vio));
   const features::BriskDescriber brisk(options.brisk);
   map::IdGenerator ids = options.id_seed != 0 ? map::IdGenerator(options.id_seed)
                                               : map::IdGenerator::FromEntropy();
@@ -160,7 +147,6 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
   bool in_gap = true;
   int segment = -1;
   std::vector<cv::Mat> images(vio_rig.cameras.size());
-  std::vector<std::pair<uint64_t, int>> frame_tracks;
 
   for (const auto& [index0, index1] : frames) {
     const core::TimeNs t_ns = dataset.frames(0)[index0].t_ns + rig.time_offset_ns;
@@ -170,33 +156,22 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
       LONGMAP_ASSIGN_OR_RETURN(images[1], dataset.LoadImage(1, static_cast<size_t>(index1)));
     }
     result.timings.decode_ms.push_back(MsSince(start));
-    for (size_t c = 0; c < images.size(); ++c) {
-      const sensors::Camera& camera = vio_rig.cameras[c].camera;
-      if (images[c].cols != camera.width() || images[c].rows != camera.height()) {
-        return core::InvalidArgument(
-            "ingest: " + dataset.ImagePath(c, c == 0 ? index0 : static_cast<size_t>(index1)) +
-            " is " + std::to_string(images[c].cols) + "x" + std::to_string(images[c].rows) +
-            ", the calibration of " + vio_rig.cameras[c].label + " says " +
-            std::to_string(camera.width()) + "x" + std::to_string(camera.height()));
-      }
-    }
     while (next_imu < imu.size() && imu[next_imu].t_ns <= t_ns) {
-      frontend->AddImu(imu[next_imu]);
-      LONGMAP_RETURN_IF_ERROR(estimator.AddImu(imu[next_imu]));
+      LONGMAP_RETURN_IF_ERROR(odometry->AddImu(imu[next_imu]));
       ++next_imu;
     }
-    const core::TimeNs cpu_start = core::ThreadCpuNs();
-    start = Now();
-    LONGMAP_ASSIGN_OR_RETURN(const vio::FrameObservations observations,
-                             frontend->Process(t_ns, images));
-    const double frontend_ms = MsSince(start);
-    start = Now();
-    LONGMAP_ASSIGN_OR_RETURN(const vio::VioResult vio, estimator.AddFrame(observations));
-    const double vio_ms = MsSince(start);
-    result.timings.frame_cpu_ms.push_back(core::NsToMilliseconds(core::ThreadCpuNs() - cpu_start));
-    result.timings.frontend_ms.push_back(frontend_ms);
-    result.timings.vio_ms.push_back(vio_ms);
-    result.timings.frame_ms.push_back(frontend_ms + vio_ms);
+    core::Expected<vio::OdometryResult> added = odometry->AddFrame(t_ns, images);
+    if (!added.ok()) {
+      return added.status().WithContext(
+          "ingest: " + dataset.ImagePath(0, index0) +
+          (stereo ? " + " + dataset.ImagePath(1, static_cast<size_t>(index1)) : ""));
+    }
+    const vio::OdometryResult& frame = *added;
+    const vio::VioResult& vio = frame.vio;
+    result.timings.frame_cpu_ms.push_back(frame.timing.total_cpu_ms());
+    result.timings.frontend_ms.push_back(frame.timing.frontend_ms);
+    result.timings.vio_ms.push_back(frame.timing.estimator_ms);
+    result.timings.frame_ms.push_back(frame.timing.total_ms());
     ++result.frames;
     if (progress != nullptr) progress->Add();
     if (vio.status == vio::VioStatus::kLost) ++result.frames_lost;
@@ -205,7 +180,6 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
       in_gap = true;
       continue;
     }
-    frontend->SetGyroBias(vio.state.gyro_bias);
 
     map::Vertex vertex;
     vertex.id = ids.Next<map::VertexId>();
@@ -221,13 +195,13 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
     }
     start = Now();
     std::vector<std::vector<std::pair<uint64_t, int>>> camera_tracks(vio_rig.cameras.size());
-    const double sigma_px = options.vio.default_sigma_px;
-    LONGMAP_RETURN_IF_ERROR(AddCameraKeypoints(brisk, images[0], frontend->left().track_ids,
-                                               frontend->left().points_px, sigma_px,
+    const double sigma_px = options.vio.estimator.default_sigma_px;
+    LONGMAP_RETURN_IF_ERROR(AddCameraKeypoints(brisk, images[0], frame.features.track_ids,
+                                               frame.features.points_px, sigma_px,
                                                &vertex.frames[0], &camera_tracks[0]));
     if (stereo) {
-      LONGMAP_RETURN_IF_ERROR(AddCameraKeypoints(brisk, images[1], frontend->right().track_ids,
-                                                 frontend->right().points_px, sigma_px,
+      LONGMAP_RETURN_IF_ERROR(AddCameraKeypoints(brisk, images[1], frame.stereo.track_ids,
+                                                 frame.stereo.points_px, sigma_px,
                                                  &vertex.frames[1], &camera_tracks[1]));
     }
     result.timings.descriptors_ms.push_back(MsSince(start));
@@ -260,7 +234,7 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
     previous_vertex = vertex_id;
     previous_t_ns = t_ns;
   }
-  result.num_resets = estimator.num_resets();
+  result.num_resets = odometry->num_resets();
   if (result.map.num_vertices() == 0) {
     return core::FailedPrecondition("ingest: the VIO produced no state on any of the " +
                                     std::to_string(result.frames) + " frames of '" +
@@ -285,4 +259,4 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
   return result;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::ingest

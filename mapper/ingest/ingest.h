@@ -3,14 +3,15 @@
 // `longmap ingest`: an ASL recording -> a single-session map (maplab's ROVIOLI in VIO mode).
 //
 // Per frame (cam0 timestamps; with stereo, the frames cam1 has at the same time):
-//   1. decode the images, feed the IMU samples up to the frame to the front end and the VIO;
-//   2. front end (vio::VisualFrontend): KLT in cam0 seeded by the gyro, stereo matches in cam1;
-//   3. VIO (vio::VioEstimator::AddFrame) -> the state at the frame;
-//   4. a frame with a state becomes a vertex: pose, velocity, biases from the VIO, every camera's
+//   1. decode the images, feed the IMU samples up to the frame to the VIO engine (vio::Odometry,
+//      the daemon's engine, configured by the `vio:` options);
+//   2. the engine's front end tracks (KLT in cam0 seeded by the gyro, stereo matches in cam1) and
+//      its estimator gives the state at the frame;
+//   3. a frame with a state becomes a vertex: pose, velocity, biases from the VIO, every camera's
 //      tracked keypoints with their BRISK descriptor (a keypoint BRISK cannot describe, within
 //      its pattern radius of the border, is left out) and track id, and the dataset's ground
 //      truth T_W_I interpolated at the frame time when the dataset has it;
-//   5. an IMU edge joins it to the previous vertex, holding every raw sample in [t_prev, t].
+//   4. an IMU edge joins it to the previous vertex, holding every raw sample in [t_prev, t].
 // After the last frame every track becomes a landmark (ingest_landmarks.h): triangulated from
 // all its observations at the VIO poses, observations that do not fit dropped, maplab's quality
 // rules applied (landmarks stay, marked good or bad).
@@ -34,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "mapper/ingest_landmarks.h"
+#include "mapper/ingest/ingest_landmarks.h"
 #include "shared/core/progress.h"
 #include "shared/core/status.h"
 #include "shared/core/yaml_options.h"
@@ -43,19 +44,19 @@
 #include "shared/io/asl_dataset.h"
 #include "shared/map/map.h"
 #include "shared/sensors/rig.h"
-#include "shared/vio/vio_estimator.h"
-#include "shared/vio/visual_frontend.h"
+#include "shared/vio/odometry.h"
 
-namespace longmap::mapper {
+namespace longmap::ingest {
 
 struct IngestOptions {
-  bool use_stereo = true;  // false: camera 0 alone (mono VIO), even on a stereo dataset
-  vio::VisualFrontendOptions frontend;
-  // The map keeps no per-frame state covariance, so ingest does not compute one (it costs ~11 ms
-  // per keyframe; the daemon needs it for rt/longmap/odom).
-  vio::VioOptions vio = [] {
-    vio::VioOptions o;
-    o.compute_covariance = false;
+  // The VIO engine, read from `vio:` by the reader the daemon uses (vio::ReadOdometryOptions);
+  // mono is vio.use_stereo = false. The one default that differs from the engine's: the map
+  // keeps no per-frame state covariance, so estimator.compute_covariance starts off here (it
+  // costs ~11 ms per keyframe; the daemon needs it for rt/longmap/odom), and
+  // `vio: {estimator: {compute_covariance: true}}` turns it on.
+  vio::OdometryOptions vio = [] {
+    vio::OdometryOptions o;
+    o.estimator.compute_covariance = false;
     return o;
   }();
   features::BriskDescriberOptions brisk;
@@ -74,13 +75,11 @@ core::Status ReadIngestOptions(core::YamlOptionsReader* reader, IngestOptions* o
 core::Expected<IngestOptions> LoadIngestOptions(const std::string& path);
 
 // Per-frame wall times (ms) of the stages, one entry per processed frame, and the CPU time of
-// this thread for frontend + vio: on a machine shared with other work the wall time measures the
-// neighbours too, the thread's CPU time does not (work OpenCV hands to its own threads is not in
-// it: run OpenCV single-threaded, cv::setNumThreads(1), for a per-core figure).
+// this thread for frontend + vio (vio::OdometryTiming says why both).
 struct IngestTimings {
   std::vector<double> decode_ms;       // PNG decoding of all cameras
   std::vector<double> frontend_ms;     // tracking + stereo matching
-  std::vector<double> vio_ms;          // VioEstimator::AddFrame
+  std::vector<double> vio_ms;          // the engine's estimator
   std::vector<double> frame_ms;        // frontend + vio: the VIO's cost per frame
   std::vector<double> frame_cpu_ms;    // the same as CPU time of the calling thread
   std::vector<double> descriptors_ms;  // BRISK of the vertex's keypoints (map building only)
@@ -112,8 +111,8 @@ struct IngestResult {
   IngestTimings timings;
 };
 
-// Runs front end and VIO over the dataset with `rig` (the dataset's own, or one read with
-// --calib) and builds the map. `mission_name` is stored on the mission. `progress` counts frames.
+// Runs the VIO engine over the dataset with `rig` (the dataset's own, or one read with --calib)
+// and builds the map. `mission_name` is stored on the mission. `progress` counts frames.
 // Errors: invalid options or rig, a rig that does not fit the dataset (camera count, image size),
 // unreadable images, no frame with a state.
 core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const sensors::Rig& rig,
@@ -127,4 +126,4 @@ core::Expected<TrajectoryAccuracy> EvaluateMissionAccuracy(const map::Map& map,
                                                            const map::MissionId& mission_id,
                                                            eval::AlignmentMethod alignment);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::ingest
