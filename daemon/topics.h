@@ -85,7 +85,7 @@ struct OdometryMsg {
   double gyro_bias[3];
   double accel_bias[3];
   double frontend_ms;   // feature tracking + stereo matching
-  double estimator_ms;  // VioEstimator::AddFrame
+  double estimator_ms;  // the engine's estimator (vio::OdometryTiming)
   // vio::VioResult::covariance: 9x9 over [dp (M), dphi (body, R_M_I Exp(dphi)), dv (M)], its
   // upper triangle row-major (odom_covariance.h packs and converts it). Valid if has_covariance.
   uint8_t has_covariance;

@@ -13,7 +13,7 @@
 // need max_level >= klt.max_level (FeatureTrackerOptions::pyramid's default is).
 //
 // A feature whose track was matched in the previous frame can be given a seed instead: its
-// previous disparity applied to its new left pixel (VisualFrontend does this). Between two frames
+// previous disparity applied to its new left pixel (vio::VisualFrontend does this). Between two frames
 // at 20 Hz a disparity changes by a pixel or two, so the seeded search runs on seeded_klt's
 // shallower pyramid (levels 0-1: half the KLT work of levels 0-3, since every level costs the
 // same window of work; on a sim city session the front end went from 10.1 to 7.9 ms per frame); a seeded feature that fails any check is searched again from the depth

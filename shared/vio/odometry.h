@@ -88,7 +88,6 @@ class Odometry {
 
   // The rig the engine runs on: camera 0, plus camera 1 with use_stereo.
   const sensors::Rig& rig() const { return rig_; }
-  VioStatus status() const { return estimator_.status(); }
   int num_resets() const { return estimator_.num_resets(); }
 
  private:

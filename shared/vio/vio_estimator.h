@@ -2,8 +2,9 @@
 
 // The VIO core: a single-threaded, synchronous sliding-window visual-inertial estimator with a
 // narrow API (OKVIS2's ViInterface, Basalt's estimator): feed IMU samples with AddImu, then each
-// frame's observations with AddFrame, which returns the state at that frame. Threads, queues and
-// back-pressure belong to the caller (daemon/).
+// frame's observations with AddFrame, which returns the state at that frame. The products run it
+// inside the VIO engine (odometry.h), which pairs it with the visual front end; threads, queues
+// and back-pressure belong to the caller (daemon/).
 //
 // Per frame while tracking:
 //   1. preintegrate the IMU since the newest keyframe and predict the frame's state;

@@ -64,7 +64,7 @@ struct VioResult {
   // Marginal covariance of the tracked state's [dp, dphi, dv] (9x9, in that order): dp (m) and dv
   // (m/s) in M, dphi (rad) the right (body-frame) perturbation R_M_I Exp(dphi) of
   // pose_manifold.h. Exact on keyframes, IMU-propagated (conservative) between them
-  // (state_covariance.h). nullopt while not tracking, when VioOptions::compute_covariance is
+  // (state_covariance.h). nullopt while not tracking, when VioEstimatorOptions::compute_covariance is
   // off, or when the window has no full-rank information on the state.
   std::optional<Matrix9d> covariance;
   VioTiming timing;
