@@ -8,6 +8,7 @@
 #include "shared/core/atomic_file.h"
 #include "shared/core/yaml_options.h"
 #include "shared/loc/frame_localizer_options_io.h"
+#include "shared/vio/odometry_options_io.h"
 
 namespace longmap::daemon {
 namespace {
@@ -103,6 +104,7 @@ core::Status DaemonOptions::Validate() const {
   LONGMAP_RETURN_IF_ERROR(threads.localization.Validate("threads.localization"));
   LONGMAP_RETURN_IF_ERROR(threads.output.Validate("threads.output"));
   LONGMAP_RETURN_IF_ERROR(queues.Validate());
+  LONGMAP_RETURN_IF_ERROR(vio.Validate().WithContext("vio"));
   LONGMAP_RETURN_IF_ERROR(localization.Validate());
   LONGMAP_RETURN_IF_ERROR(localizer.Validate().WithContext("localizer"));
   LONGMAP_REQUIRE(localizer.camera_index == 0, "localizer.camera_index",
@@ -164,6 +166,7 @@ core::Expected<DaemonOptions> ParseDaemonOptions(const std::string& yaml,
     q.Read("localization", &o.queues.localization);
     q.Read("imu_batch_size", &o.queues.imu_batch_size);
   }
+  LONGMAP_RETURN_IF_ERROR(vio::ReadOdometryOptions(&r.Child("vio"), &o.vio));
   r.Child("localization").Read("rate_hz", &o.localization.rate_hz);
   loc::ReadFrameLocalizerOptions(&r.Child("localizer"), &o.localizer);
   {

@@ -2,16 +2,6 @@
 
 namespace longmap::features {
 
-void ReadGridDetectorOptions(core::YamlOptionsReader* reader, GridDetectorOptions* options) {
-  reader->Read("max_features", &options->max_features);
-  reader->Read("grid_cols", &options->grid_cols);
-  reader->Read("grid_rows", &options->grid_rows);
-  reader->Read("nms_radius_px", &options->nms_radius_px);
-  reader->Read("fast_threshold", &options->fast_threshold);
-  reader->Read("min_fast_threshold", &options->min_fast_threshold);
-  reader->Read("border_px", &options->border_px);
-}
-
 void ReadBriskDescriberOptions(core::YamlOptionsReader* reader, BriskDescriberOptions* options) {
   // yaml-cpp reads floats as double; narrowing here keeps the reader's type list short.
   double pattern_scale = options->pattern_scale;

@@ -26,6 +26,10 @@ TEST(DaemonOptionsTest, ShippedConfigParsesToTheDocumentedDefaults) {
   EXPECT_EQ(parsed->localizer.min_keypoints, defaults.localizer.min_keypoints);
   EXPECT_EQ(parsed->localizer.localizer.ransac.min_inliers,
             defaults.localizer.localizer.ransac.min_inliers);
+  EXPECT_EQ(parsed->vio.use_stereo, defaults.vio.use_stereo);
+  EXPECT_EQ(parsed->vio.estimator.landmarks.max_landmarks,
+            defaults.vio.estimator.landmarks.max_landmarks);
+  EXPECT_TRUE(parsed->vio.estimator.compute_covariance);  // rt/longmap/odom carries it
   // A daemon needs a source: the shipped file leaves it to the robot's config or --replay.
   DaemonOptions with_replay = *parsed;
   with_replay.replay = "/data/session";
@@ -78,6 +82,35 @@ TEST(DaemonOptionsTest, TheLocalizerSectionIsTheEnginesTree) {
   ASSERT_FALSE(moved.ok());
   EXPECT_EQ(moved.status().message(),
             "d.yaml:1: key 'localization.max_keypoints' is not a known option");
+}
+
+TEST(DaemonOptionsTest, ReadsTheVioSectionWithTheEngineReader) {
+  const auto parsed = ParseDaemonOptions(
+      "vio:\n"
+      "  use_stereo: false\n"
+      "  frontend: {detector: {max_features: 400}}\n"
+      "  estimator: {landmarks: {max_landmarks: 40}}\n"
+      "  init: {static_start: {window_s: 0.8}}\n",
+      "d.yaml");
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_FALSE(parsed->vio.use_stereo);
+  EXPECT_EQ(parsed->vio.frontend.tracker.detector.max_features, 400);
+  EXPECT_EQ(parsed->vio.estimator.landmarks.max_landmarks, 40);
+  EXPECT_EQ(parsed->vio.init.static_start.window_s, 0.8);
+  EXPECT_EQ(parsed->vio.estimator.max_keyframes, vio::VioEstimatorOptions{}.max_keyframes);
+
+  const auto unknown = ParseDaemonOptions(
+      "queues: {frames: 4}\nvio:\n  estimator:\n    landmarks: {max_landmarkz: 40}\n", "d.yaml");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.status().message(),
+            "d.yaml:4: key 'vio.estimator.landmarks.max_landmarkz' is not a known option");
+  // Read as written, refused by Validate() (longmapd prefixes the config's path).
+  auto invalid = ParseDaemonOptions("vio: {estimator: {max_keyframes: 1}}\n", "d.yaml");
+  ASSERT_TRUE(invalid.ok()) << invalid.status().ToString();
+  invalid->replay = "/data/session";
+  EXPECT_EQ(invalid->Validate().message(),
+            "vio: OdometryOptions: VioEstimatorOptions: field 'max_keyframes': expected >= 2, got "
+            "1.000000");
 }
 
 TEST(DaemonOptionsTest, UnknownKeyIsAnErrorNamingFileLineAndKey) {
