@@ -2,34 +2,13 @@
 
 #include <algorithm>
 #include <map>
-#include <numeric>
 #include <unordered_map>
 #include <vector>
 
 #include "shared/core/text.h"
+#include "shared/core/union_find.h"
 
 namespace longmap::landmark_merging {
-namespace {
-
-// Union-find over dense indices with path halving.
-class DisjointSets {
- public:
-  explicit DisjointSets(size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), size_t{0}); }
-  size_t Find(size_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void Union(size_t a, size_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<size_t> parent_;
-};
-
-}  // namespace
 
 core::Status LandmarkMergingOptions::Validate() const {
   if (!(max_distance_m > 0.0)) {
@@ -75,11 +54,11 @@ core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
     }
     accepted.emplace_back(index_of(match.query), index_of(match.matched));
   }
-  DisjointSets sets(ids.size());
+  core::UnionFind sets(ids.size());
   for (const auto& [a, b] : accepted) sets.Union(a, b);
-  // Groups by root, members in first-seen order (deterministic).
+  // Groups by their smallest member, members in first-seen order (deterministic).
   std::map<size_t, std::vector<size_t>> groups;
-  for (size_t i = 0; i < ids.size(); ++i) groups[sets.Find(i)].push_back(i);
+  for (size_t i = 0; i < ids.size(); ++i) groups[sets.Smallest(i)].push_back(i);
 
   // 3-4: merge each group into its best-observed landmark.
   for (const auto& [root, members] : groups) {

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <deque>
 #include <memory>
-#include <numeric>
 #include <thread>
 #include <unordered_map>
 #include <unordered_set>
@@ -16,6 +15,7 @@
 #include "mapper/optimization/point_reprojection_factor.h"
 #include "shared/core/log.h"
 #include "shared/core/time.h"
+#include "shared/core/union_find.h"
 #include "shared/vio/imu_factor.h"
 #include "shared/vio/imu_preintegration.h"
 #include "shared/vio/pose_manifold.h"
@@ -146,12 +146,6 @@ class RecordingCallback final : public ceres::IterationCallback {
   core::ProgressReporter* progress_;
 };
 
-// Union-find over mission indices.
-int Root(std::vector<int>* parent, int i) {
-  while ((*parent)[i] != i) i = (*parent)[i] = (*parent)[(*parent)[i]];
-  return i;
-}
-
 core::Status Collect(const map::Map& map, OptimizationReport* report, BatchState* state) {
   std::unordered_map<map::MissionId, int> mission_index;
   std::unordered_map<map::VertexId, int> vertex_index;
@@ -261,24 +255,21 @@ core::Status Collect(const map::Map& map, OptimizationReport* report, BatchState
 // frames and first-vertex gauges are fixed (the rules in the header).
 std::string FixGauge(const VisualInertialOptions& options, BatchState* state) {
   const int n = static_cast<int>(state->missions.size());
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
+  core::UnionFind linked(static_cast<size_t>(n));
   for (const ObservationRef& o : state->observations) {
     const int a = state->vertices[o.vertex].mission, b = state->landmarks[o.landmark].mission;
-    if (a != b) parent[Root(&parent, a)] = Root(&parent, b);
+    if (a != b) linked.Union(static_cast<size_t>(a), static_cast<size_t>(b));
   }
-  std::vector<int> component_size(n, 0);
-  for (int m = 0; m < n; ++m) ++component_size[Root(&parent, m)];
   std::unordered_set<int> anchored;
   int free_base_frames = 0, components = 0;
   for (int m = 0; m < n; ++m) {  // map order: the first mission of a component anchors it
     MissionBlock& mission = state->missions[m];
-    const int root = Root(&parent, m);
+    const int root = static_cast<int>(linked.Find(static_cast<size_t>(m)));
     mission.component = root;
     mission.anchor = anchored.insert(root).second;
     components += mission.anchor ? 1 : 0;
     mission.base_frame_fixed =
-        mission.anchor || !options.optimize_base_frames || component_size[root] == 1;
+        mission.anchor || !options.optimize_base_frames || linked.SetSize(static_cast<size_t>(m)) == 1;
     free_base_frames += mission.base_frame_fixed ? 0 : 1;
     if (mission.anchor || !mission.base_frame_fixed) {
       state->vertices[mission.vertices.front()].gauge_fixed = true;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <string>
 #include <unordered_map>
 
@@ -10,6 +9,7 @@
 
 #include "mapper/posegraph/se2.h"
 #include "shared/core/text.h"
+#include "shared/core/union_find.h"
 
 namespace longmap::posegraph {
 
@@ -102,26 +102,20 @@ std::vector<int64_t> GaugeVertices(const PoseGraph& graph) {
     index[id] = ids.size();
     ids.push_back(id);
   }
-  std::vector<size_t> parent(ids.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  const auto find = [&parent](size_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  core::UnionFind components(ids.size());
   for (const PoseGraphEdge& e : graph.edges) {
     const auto a = index.find(e.from), b = index.find(e.to);
     if (a == index.end() || b == index.end()) continue;  // ValidatePoseGraph reports these
-    // The smaller root becomes the parent, so a root is its component's smallest index (= id).
-    const size_t ra = find(a->second), rb = find(b->second);
-    parent[std::max(ra, rb)] = std::min(ra, rb);
+    components.Union(a->second, b->second);
   }
+  // A component is labelled by its smallest index (= its smallest id).
   std::vector<bool> anchored(ids.size(), false);
   for (size_t k = 0; k < ids.size(); ++k) {
-    if (graph.vertices.at(ids[k]).fixed) anchored[find(k)] = true;
+    if (graph.vertices.at(ids[k]).fixed) anchored[components.Smallest(k)] = true;
   }
   std::vector<int64_t> gauge;
   for (size_t k = 0; k < ids.size(); ++k) {
-    const bool is_root = find(k) == k;
+    const bool is_root = components.Smallest(k) == k;
     if (graph.vertices.at(ids[k]).fixed || (is_root && !anchored[k])) gauge.push_back(ids[k]);
   }
   return gauge;

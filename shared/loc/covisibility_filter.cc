@@ -4,25 +4,10 @@
 #include <cmath>
 #include <numeric>
 
+#include "shared/core/union_find.h"
+
 namespace longmap::loc {
 namespace {
-
-class UnionFind {
- public:
-  explicit UnionFind(size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  uint32_t Find(uint32_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];  // path halving
-    return x;
-  }
-  void Union(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<uint32_t> parent_;
-};
 
 // Dense 0..n-1 ranks of the distinct values of `values`, and the rank of each value.
 std::vector<uint32_t> Compress(std::vector<uint32_t> values, std::vector<uint32_t>* rank_of) {
@@ -93,13 +78,14 @@ CovisibilityResult FilterByCovisibility(std::span<const IndexMatch> matches,
   for (size_t s = 0; s < survivors.size(); ++s) landmarks[s] = matches[survivors[s]].landmark;
   const size_t num_landmarks = Compress(std::move(landmarks), &landmark_rank).size();
   const uint32_t k_nodes = static_cast<uint32_t>(result.num_keyframes);
-  UnionFind components(k_nodes + num_landmarks);
+  // A component is labelled by its smallest node, so the tie-break below is deterministic.
+  core::UnionFind components(k_nodes + num_landmarks);
   for (size_t s = 0; s < survivors.size(); ++s) {
     components.Union(keyframe_rank[survivors[s]], k_nodes + landmark_rank[s]);
   }
   std::vector<int> component_size(k_nodes + num_landmarks, 0);
   for (size_t s = 0; s < survivors.size(); ++s) {
-    ++component_size[components.Find(keyframe_rank[survivors[s]])];
+    ++component_size[components.Smallest(keyframe_rank[survivors[s]])];
   }
   uint32_t best = 0;
   for (uint32_t c = 0; c < component_size.size(); ++c) {
@@ -112,7 +98,7 @@ CovisibilityResult FilterByCovisibility(std::span<const IndexMatch> matches,
 
   // 4. Unique (query, landmark), smallest distance first.
   for (size_t s = 0; s < survivors.size(); ++s) {
-    if (components.Find(keyframe_rank[survivors[s]]) != best) continue;
+    if (components.Smallest(keyframe_rank[survivors[s]]) != best) continue;
     const IndexMatch& m = matches[survivors[s]];
     result.correspondences.push_back({m.query, m.landmark, m.distance});
   }
