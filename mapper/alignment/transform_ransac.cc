@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <random>
 
 #include <Eigen/Cholesky>
 
+#include "shared/core/random.h"
 #include "shared/core/so3.h"
 #include "shared/core/text.h"
 
@@ -122,10 +122,9 @@ TransformRansacResult EstimateTransformRansac(std::span<const TransformEstimate>
   std::vector<size_t> candidates(estimates.size());
   std::iota(candidates.begin(), candidates.end(), size_t{0});
   if (estimates.size() > static_cast<size_t>(options.max_iterations)) {
-    std::mt19937_64 rng(options.seed);
-    std::uniform_int_distribution<size_t> pick(0, estimates.size() - 1);
+    core::Random random(options.seed);
     candidates.resize(static_cast<size_t>(options.max_iterations));
-    for (size_t& c : candidates) c = pick(rng);
+    for (size_t& c : candidates) c = random.UniformInt<size_t>(0, estimates.size() - 1);
   }
   std::vector<uint32_t> best;
   double best_error = 0.0;

@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <random>
 #include <string>
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 
-#include "shared/features/epipolar.h"
+#include "shared/core/random.h"
 #include "shared/core/text.h"
+#include "shared/features/epipolar.h"
 
 namespace longmap::features {
 namespace {
@@ -157,12 +157,11 @@ RelativePoseRansacResult TwoPointRansac(const std::vector<Eigen::Vector3d>& bear
   int best_count = 0;
   int required = options.max_iterations;
 
-  std::mt19937_64 rng(options.seed);
-  std::uniform_int_distribution<int> pick(0, num_valid - 1);
+  core::Random random(options.seed);
   int iteration = 0;
   for (; iteration < std::min(required, options.max_iterations); ++iteration) {
-    const int a = pick(rng);
-    int b = pick(rng);
+    const int a = random.UniformInt(0, num_valid - 1);
+    int b = random.UniformInt(0, num_valid - 1);
     if (b == a) b = (a + 1) % num_valid;
     const int i = valid_index[a], j = valid_index[b];
     Eigen::Vector3d t = m[i].cross(m[j]);

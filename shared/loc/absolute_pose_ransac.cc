@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <random>
 
+#include "shared/core/random.h"
 #include "shared/loc/p3p.h"
 #include "shared/loc/pose_refinement.h"
 
@@ -97,8 +97,7 @@ AbsolutePoseResult EstimateAbsolutePose(std::span<const Eigen::Vector3d> bearing
 
   const double threshold = options.ThresholdAngleCost();
   const double log_failure = std::log(1.0 - options.confidence);
-  std::mt19937_64 rng(options.seed);
-  std::uniform_int_distribution<size_t> pick(0, n - 1);
+  core::Random random(options.seed);
   int best_count = 0;
   CameraPose best;
   int needed = options.max_iterations;
@@ -107,7 +106,7 @@ AbsolutePoseResult EstimateAbsolutePose(std::span<const Eigen::Vector3d> bearing
     size_t s[3];
     bool distinct = false;
     for (int attempt = 0; attempt < 20 && !distinct; ++attempt) {
-      for (size_t& v : s) v = pick(rng);
+      for (size_t& v : s) v = random.UniformInt<size_t>(0, n - 1);
       auto key = [&](size_t i) { return keypoint_of.empty() ? i : size_t{keypoint_of[i]}; };
       distinct = key(s[0]) != key(s[1]) && key(s[0]) != key(s[2]) && key(s[1]) != key(s[2]);
     }

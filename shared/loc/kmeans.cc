@@ -4,13 +4,13 @@
 #include <bit>
 #include <cmath>
 #include <limits>
-#include <random>
 
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
 
 #include "shared/core/check.h"
+#include "shared/core/random.h"
 
 namespace longmap::loc {
 
@@ -253,10 +253,10 @@ core::Expected<Codebook> TrainKMeans(std::span<const float> points, int dimensio
 
   // k-means++: each new centre is drawn with probability proportional to the squared distance to
   // the nearest centre so far, which spreads the seeds and bounds the expected error.
-  std::mt19937_64 rng(options.seed);
+  core::Random random(options.seed);
   std::vector<float> centers(static_cast<size_t>(k) * dimension);  // row-major while training
   std::vector<float> nearest_sq(n, std::numeric_limits<float>::max());
-  size_t first = std::uniform_int_distribution<size_t>(0, n - 1)(rng);
+  size_t first = random.UniformInt<size_t>(0, n - 1);
   std::copy_n(point(first), dimension, centers.begin());
   for (int c = 1; c <= k; ++c) {
     const float* last = centers.data() + static_cast<size_t>(c - 1) * dimension;
@@ -268,13 +268,13 @@ core::Expected<Codebook> TrainKMeans(std::span<const float> points, int dimensio
     if (c == k) break;
     size_t chosen = 0;
     if (total > 0.0) {
-      double target = std::uniform_real_distribution<double>(0.0, total)(rng);
+      double target = random.UniformReal(0.0, total);
       for (chosen = 0; chosen + 1 < n; ++chosen) {
         target -= nearest_sq[chosen];
         if (target <= 0.0) break;
       }
     } else {
-      chosen = std::uniform_int_distribution<size_t>(0, n - 1)(rng);  // all points coincide
+      chosen = random.UniformInt<size_t>(0, n - 1);  // all points coincide
     }
     std::copy_n(point(chosen), dimension, centers.begin() + static_cast<size_t>(c) * dimension);
   }
