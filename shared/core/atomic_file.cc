@@ -1,6 +1,8 @@
 #include "shared/core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -21,14 +23,56 @@ std::string ParentDirectory(const std::string& path) {
   return parent.empty() ? "." : parent.string();
 }
 
+constexpr std::string_view kTempInfix = ".tmp.";
+
+// The pid in "<name>.tmp.<pid>.<n>", or 0.
+pid_t WriterPid(std::string_view suffix) {
+  pid_t pid = 0;
+  size_t i = 0;
+  for (; i < suffix.size() && suffix[i] >= '0' && suffix[i] <= '9' && pid < 100000000; ++i) {
+    pid = pid * 10 + (suffix[i] - '0');
+  }
+  return i > 0 && i < suffix.size() && suffix[i] == '.' ? pid : 0;
+}
+
+// A writer holds an exclusive flock on its temporary file from creation to commit, and the kernel
+// drops it when the writer dies. A temporary file is a dead writer's when its lock can be taken and
+// the pid in its name is gone (the pid closes the moment between a live writer's create and its
+// flock, the lock covers writers in another pid namespace).
+void RemoveDeadWritersTempFiles(const std::string& path) {
+  const std::filesystem::path target(path);
+  const std::string prefix = target.filename().string() + std::string(kTempInfix);
+  std::error_code error;
+  std::filesystem::directory_iterator it(ParentDirectory(path), error);
+  for (; !error && it != std::filesystem::directory_iterator(); it.increment(error)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const pid_t pid = WriterPid(std::string_view(name).substr(prefix.size()));
+    if (pid <= 0 || pid == getpid()) continue;
+    const int fd = ::open(it->path().c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0 && ::kill(pid, 0) != 0 && errno == ESRCH) {
+      ::unlink(it->path().c_str());
+    }
+    ::close(fd);
+  }
+}
+
 }  // namespace
 
 Expected<AtomicFileWriter> AtomicFileWriter::Open(const std::string& path) {
   static std::atomic<int> counter{0};
-  const std::string temp_path =
-      path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(counter++);
+  RemoveDeadWritersTempFiles(path);
+  const std::string temp_path = path + std::string(kTempInfix) + std::to_string(getpid()) + "." +
+                                std::to_string(counter++);
   const int fd = ::open(temp_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) return IoError(path + ": cannot create temporary file " + temp_path + ": " + ErrnoText());
+  if (::flock(fd, LOCK_EX) != 0) {
+    const std::string message = path + ": cannot lock temporary file " + temp_path + ": " + ErrnoText();
+    ::close(fd);
+    ::unlink(temp_path.c_str());
+    return IoError(message);
+  }
   return AtomicFileWriter(path, temp_path, fd);
 }
 

@@ -2,7 +2,8 @@
 
 // Files are written so that a crash at any moment leaves the old file or the new one, never a mix:
 // write to a temporary file in the same directory, fsync it, rename it over the target, fsync the
-// directory (rename is atomic within a file system; the directory fsync makes it durable).
+// directory (rename is atomic within a file system; the directory fsync makes it durable). A
+// writer killed mid-write leaves its temporary file; the next writer of the same path removes it.
 
 #include <cstddef>
 #include <string>
@@ -14,7 +15,8 @@ namespace longmap::core {
 
 class AtomicFileWriter {
  public:
-  // Creates "<path>.tmp.<pid>.<n>" beside `path`.
+  // Creates "<path>.tmp.<pid>.<n>" beside `path`, after removing the ones of writers of `path`
+  // that died (their lock is free and their pid gone).
   static Expected<AtomicFileWriter> Open(const std::string& path);
   AtomicFileWriter(AtomicFileWriter&& other) noexcept;
   AtomicFileWriter& operator=(AtomicFileWriter&&) = delete;

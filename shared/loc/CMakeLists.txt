@@ -6,7 +6,6 @@ longmap_add_library(loc
   SOURCES
     absolute_pose_ransac.cc
     binary_descriptor.cc
-    binary_io.cc
     covisibility_filter.cc
     descriptor_projection.cc
     frame_localizer.cc
@@ -20,7 +19,6 @@ longmap_add_library(loc
     localization_map_handle.cc
     localization_map_io.cc
     localizer.cc
-    mapped_file.cc
     p3p.cc
     pose_refinement.cc
     synthetic_descriptors.cc

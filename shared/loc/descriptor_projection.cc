@@ -7,13 +7,12 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "shared/loc/binary_io.h"
+#include "shared/core/binary_container.h"
 
 namespace longmap::loc {
 namespace {
 
-constexpr char kMagic[9] = "LMPROJ\0\0";
-constexpr uint32_t kVersion = 1;
+constexpr core::ContainerFormat kFormat{"descriptor projection", "LMPROJ\0\0", 2};
 // 512 x 512 (2 MB): too large for Eigen's fixed-size (stack) matrices.
 using Matrix512d = Eigen::MatrixXd;
 using Vector512d = Eigen::VectorXd;
@@ -192,34 +191,37 @@ core::Expected<DescriptorProjection> DescriptorProjection::Train(
 }
 
 core::Status DescriptorProjection::Save(const std::string& path) const {
-  LONGMAP_ASSIGN_OR_RETURN(BinaryWriter writer, BinaryWriter::Open(path, kMagic, kVersion));
-  LONGMAP_RETURN_IF_ERROR(writer.Scalar<int32_t>(static_cast<int32_t>(matrix_.rows())));
-  LONGMAP_RETURN_IF_ERROR(writer.Scalar<int32_t>(kDescriptorBits));
-  LONGMAP_RETURN_IF_ERROR(writer.Bytes(matrix_.data(), sizeof(float) * matrix_.size()));
+  LONGMAP_ASSIGN_OR_RETURN(core::ContainerWriter writer, core::ContainerWriter::Open(path, kFormat));
+  core::PayloadWriter shape;
+  shape.Put<int32_t>(static_cast<int32_t>(matrix_.rows()));
+  shape.Put<int32_t>(kDescriptorBits);
+  LONGMAP_RETURN_IF_ERROR(writer.WriteChunk("shape", shape.bytes()));
+  LONGMAP_RETURN_IF_ERROR(
+      writer.WriteArray("matrix", std::span<const float>(matrix_.data(), static_cast<size_t>(matrix_.size()))));
   return writer.Commit();
 }
 
 core::Expected<DescriptorProjection> DescriptorProjection::Load(const std::string& path) {
-  uint32_t version = 0;
-  LONGMAP_ASSIGN_OR_RETURN(BinaryReader reader, BinaryReader::Open(path, kMagic, &version));
-  if (version != kVersion) {
-    return core::Unsupported(path + ": projection file version " + std::to_string(version) +
-                             ", this build reads version " + std::to_string(kVersion));
-  }
+  LONGMAP_ASSIGN_OR_RETURN(const core::ContainerReader reader, core::ContainerReader::Open(path, kFormat));
+  LONGMAP_RETURN_IF_ERROR(reader.VerifyAll());
+  LONGMAP_ASSIGN_OR_RETURN(const size_t shape_chunk, reader.Find("shape"));
+  LONGMAP_ASSIGN_OR_RETURN(core::PayloadReader shape, reader.Fields(shape_chunk));
   int32_t rows = 0;
   int32_t cols = 0;
-  LONGMAP_RETURN_IF_ERROR(reader.Scalar("rows", &rows));
-  LONGMAP_RETURN_IF_ERROR(reader.Scalar("cols", &cols));
+  LONGMAP_RETURN_IF_ERROR(shape.Get(&rows, "rows"));
+  LONGMAP_RETURN_IF_ERROR(shape.Get(&cols, "cols"));
+  LONGMAP_RETURN_IF_ERROR(shape.Finish());
   if (rows < 1 || rows > kDescriptorBits) {
-    return reader.Error("rows", "expected 1..512, got " + std::to_string(rows));
+    return shape.Error("rows", "expected 1..512, got " + std::to_string(rows));
   }
   if (cols != kDescriptorBits) {
-    return reader.Error("cols", "expected 512 (64-byte descriptors), got " + std::to_string(cols));
+    return shape.Error("cols", "expected 512 (64-byte descriptors), got " + std::to_string(cols));
   }
+  LONGMAP_ASSIGN_OR_RETURN(const std::span<const float> values,
+                           reader.Array<float>("matrix", static_cast<uint64_t>(rows) * kDescriptorBits));
   Matrix matrix(rows, kDescriptorBits);
-  LONGMAP_RETURN_IF_ERROR(reader.Bytes("matrix", matrix.data(), sizeof(float) * matrix.size()));
-  LONGMAP_RETURN_IF_ERROR(reader.Finish());
-  if (!matrix.allFinite()) return reader.Error("matrix", "contains non-finite values");
+  std::copy(values.begin(), values.end(), matrix.data());
+  if (!matrix.allFinite()) return core::Corrupt(reader.Where(*reader.Find("matrix")) + ": non-finite values");
   return DescriptorProjection(std::move(matrix));
 }
 

@@ -75,8 +75,9 @@ class DescriptorProjection {
   void ProjectMany(std::span<const Descriptor> descriptors, float* out) const;
   void ProjectAll(std::span<const Descriptor> descriptors, std::vector<float>* out) const;
 
-  // File format (binary_io.h container, magic "LMPROJ", version 1): int32 rows, int32 cols (512),
-  // rows*cols float32 row-major, checksum. Load validates the sizes, finiteness and checksum.
+  // File format (a core binary container, magic "LMPROJ", version 2): chunk 'shape' (int32 rows,
+  // int32 cols = 512), chunk 'matrix' (rows*cols float32, row-major). Load validates the sizes,
+  // finiteness and checksums.
   core::Status Save(const std::string& path) const;
   static core::Expected<DescriptorProjection> Load(const std::string& path);
 

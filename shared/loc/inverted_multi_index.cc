@@ -5,13 +5,11 @@
 #include <cmath>
 #include <functional>
 
-#include "shared/loc/binary_io.h"
 
 namespace longmap::loc {
 namespace {
 
-constexpr char kMagic[9] = "LMIMI\0\0\0";
-constexpr uint32_t kVersion = 1;
+constexpr core::ContainerFormat kFormat{"multi-index", "LMIMI\0\0\0", 2};
 constexpr int kMaxWords = kMaxCodebookWords;  // K^2 cells must fit uint32 offsets comfortably
 constexpr int kMaxWordsPerHalf = 256;    // the heap packs word ranks in 16 bits
 
@@ -328,82 +326,93 @@ uint32_t InvertedMultiIndex::LargestCell() const {
   return largest;
 }
 
-core::Status InvertedMultiIndex::Save(const std::string& path) const {
-  LONGMAP_ASSIGN_OR_RETURN(BinaryWriter w, BinaryWriter::Open(path, kMagic, kVersion));
+core::Status InvertedMultiIndex::WriteChunks(core::ContainerWriter* w) const {
   const auto& matrix = projection_.matrix();
-  LONGMAP_RETURN_IF_ERROR(w.Scalar<int32_t>(static_cast<int32_t>(matrix.rows())));
-  LONGMAP_RETURN_IF_ERROR(w.Bytes(matrix.data(), sizeof(float) * matrix.size()));
-  LONGMAP_RETURN_IF_ERROR(w.Scalar<int32_t>(num_words()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(codebooks_[0].centers_soa()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(codebooks_[1].centers_soa()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(cell_offsets_.span()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(descriptors_.span()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(observation_.span()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(landmark_.span()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(keyframe_.span()));
-  LONGMAP_RETURN_IF_ERROR(w.Array(projected_.span()));
+  LONGMAP_RETURN_IF_ERROR(
+      w->WriteArray("projection", std::span<const float>(matrix.data(), static_cast<size_t>(matrix.size()))));
+  LONGMAP_RETURN_IF_ERROR(w->WriteArray("codebook_1", codebooks_[0].centers_soa()));
+  LONGMAP_RETURN_IF_ERROR(w->WriteArray("codebook_2", codebooks_[1].centers_soa()));
+  LONGMAP_RETURN_IF_ERROR(w->WriteArray("cell_offsets", cell_offsets_.span()));
+  LONGMAP_RETURN_IF_ERROR(w->WriteArray("descriptors", descriptors_.span()));
+  LONGMAP_RETURN_IF_ERROR(w->WriteArray("observations", observation_.span()));
+  LONGMAP_RETURN_IF_ERROR(w->WriteArray("landmarks", landmark_.span()));
+  LONGMAP_RETURN_IF_ERROR(w->WriteArray("keyframes", keyframe_.span()));
+  return w->WriteArray("projected", projected_.span());
+}
+
+core::Expected<InvertedMultiIndex> InvertedMultiIndex::ReadChunks(const core::ContainerReader& r,
+                                                                  const Shape& shape) {
+  auto corrupt = [&](const std::string& message) { return core::Corrupt(r.path() + ": " + message); };
+  // Counts bound before any size is computed from them, so no product overflows.
+  if (shape.projection_rows < 2 || shape.projection_rows > kDescriptorBits) {
+    return corrupt("projection_rows " + std::to_string(shape.projection_rows) + ", expected 2..512");
+  }
+  if (shape.num_words < 1 || shape.num_words > kMaxWords) {
+    return corrupt("num_words " + std::to_string(shape.num_words) + ", expected 1..4096");
+  }
+  constexpr uint64_t kMaxCount = 0xFFFFFFFFull;
+  if (shape.num_entries > kMaxCount || shape.num_landmarks > kMaxCount || shape.num_keyframes > kMaxCount) {
+    return corrupt("counts beyond 2^32 (entries " + std::to_string(shape.num_entries) + ", landmarks " +
+                   std::to_string(shape.num_landmarks) + ", keyframes " + std::to_string(shape.num_keyframes) + ")");
+  }
+  const uint64_t rows = static_cast<uint64_t>(shape.projection_rows);
+  const uint64_t words = static_cast<uint64_t>(shape.num_words);
+  const uint64_t n = shape.num_entries;
+  LONGMAP_ASSIGN_OR_RETURN(const std::span<const float> projection,
+                           r.Array<float>("projection", rows * kDescriptorBits));
+  DescriptorProjection::Matrix matrix(shape.projection_rows, kDescriptorBits);
+  std::copy(projection.begin(), projection.end(), matrix.data());
+  if (!matrix.allFinite()) return corrupt("chunk 'projection': non-finite values");
+  MultiIndexArrays a;
+  LONGMAP_ASSIGN_OR_RETURN(a.codebook_soa[0], r.Array<float>("codebook_1", (rows / 2) * words));
+  LONGMAP_ASSIGN_OR_RETURN(a.codebook_soa[1], r.Array<float>("codebook_2", (rows - rows / 2) * words));
+  LONGMAP_ASSIGN_OR_RETURN(a.cell_offsets, r.Array<uint32_t>("cell_offsets", words * words + 1));
+  LONGMAP_ASSIGN_OR_RETURN(a.descriptors, r.Array<Descriptor>("descriptors", n));
+  LONGMAP_ASSIGN_OR_RETURN(a.observations, r.Array<uint32_t>("observations", n));
+  LONGMAP_ASSIGN_OR_RETURN(a.landmarks, r.Array<uint32_t>("landmarks", n));
+  LONGMAP_ASSIGN_OR_RETURN(a.keyframes, r.Array<uint32_t>("keyframes", n));
+  LONGMAP_ASSIGN_OR_RETURN(a.projected, r.Array<float>("projected", n * rows));
+  core::Expected<InvertedMultiIndex> index =
+      FromArrays(DescriptorProjection(std::move(matrix)), shape.num_words, a, shape.num_landmarks,
+                 shape.num_keyframes, r.file());
+  if (!index.ok()) {
+    // FromArrays names the array first ("landmarks: entry 5: ..."), which is the chunk's name.
+    const std::string& m = index.status().message();
+    const size_t colon = m.find(": ");
+    return corrupt(colon == std::string::npos ? m : "chunk '" + m.substr(0, colon) + "'" + m.substr(colon));
+  }
+  return index;
+}
+
+core::Status InvertedMultiIndex::Save(const std::string& path) const {
+  LONGMAP_ASSIGN_OR_RETURN(core::ContainerWriter w, core::ContainerWriter::Open(path, kFormat));
+  uint64_t keyframe_bound = 0;
+  for (uint32_t k : keyframe_) keyframe_bound = std::max<uint64_t>(keyframe_bound, uint64_t{k} + 1);
+  const Shape s{projection_.dimension(), num_words(), size(), landmark_bound_, keyframe_bound};
+  core::PayloadWriter header;
+  header.Put<int32_t>(s.projection_rows);
+  header.Put<int32_t>(s.num_words);
+  header.Put<uint64_t>(s.num_entries);
+  header.Put<uint64_t>(s.num_landmarks);
+  header.Put<uint64_t>(s.num_keyframes);
+  LONGMAP_RETURN_IF_ERROR(w.WriteChunk("index", header.bytes()));
+  LONGMAP_RETURN_IF_ERROR(WriteChunks(&w));
   return w.Commit();
 }
 
 core::Expected<InvertedMultiIndex> InvertedMultiIndex::Load(const std::string& path) {
-  uint32_t version = 0;
-  LONGMAP_ASSIGN_OR_RETURN(BinaryReader r, BinaryReader::Open(path, kMagic, &version));
-  if (version != kVersion) {
-    return core::Unsupported(path + ": multi-index file version " + std::to_string(version) +
-                             ", this build reads version " + std::to_string(kVersion));
-  }
-  int32_t rows = 0;
-  LONGMAP_RETURN_IF_ERROR(r.Scalar("projection_rows", &rows));
-  if (rows < 2 || rows > kDescriptorBits) {
-    return r.Error("projection_rows", "expected 2..512, got " + std::to_string(rows));
-  }
-  DescriptorProjection::Matrix matrix(rows, kDescriptorBits);
-  LONGMAP_RETURN_IF_ERROR(r.Bytes("projection", matrix.data(), sizeof(float) * matrix.size()));
-  int32_t words = 0;
-  LONGMAP_RETURN_IF_ERROR(r.Scalar("num_words", &words));
-  if (words < 1 || words > kMaxWords) {
-    return r.Error("num_words", "expected 1..4096, got " + std::to_string(words));
-  }
-  InvertedMultiIndex index;
-  index.half_dimension_[0] = rows / 2;
-  index.half_dimension_[1] = rows - rows / 2;
-  for (int half = 0; half < 2; ++half) {
-    std::vector<float> soa;
-    const char* field = half == 0 ? "codebook_1" : "codebook_2";
-    LONGMAP_RETURN_IF_ERROR(r.Array(field, &soa, static_cast<uint64_t>(index.half_dimension_[half]) * words));
-    if (!std::all_of(soa.begin(), soa.end(), [](float v) { return std::isfinite(v); })) {
-      return r.Error(field, "contains non-finite values");
-    }
-    index.codebooks_[half] = Codebook(index.half_dimension_[half], words, std::move(soa));
-  }
-  const uint64_t num_cells = static_cast<uint64_t>(words) * words;
-  std::vector<uint32_t> offsets, observation, landmark, keyframe;
-  std::vector<Descriptor> descriptors;
-  std::vector<float> projected;
-  LONGMAP_RETURN_IF_ERROR(r.Array("cell_offsets", &offsets, num_cells + 1));
-  LONGMAP_RETURN_IF_ERROR(r.Array("descriptors", &descriptors));
-  const uint64_t n = descriptors.size();
-  LONGMAP_RETURN_IF_ERROR(r.Array("observations", &observation, n));
-  LONGMAP_RETURN_IF_ERROR(r.Array("landmarks", &landmark, n));
-  LONGMAP_RETURN_IF_ERROR(r.Array("keyframes", &keyframe, n));
-  LONGMAP_RETURN_IF_ERROR(r.Array("projected", &projected, n * rows));
-  LONGMAP_RETURN_IF_ERROR(r.Finish());
-  // Structural checks after the checksum: a file that passes it was written by Save, so these
-  // catch only a writer bug or a deliberately forged file, but the query code relies on them.
-  if (const core::Status valid = CheckCellOffsets(offsets, n); !valid.ok()) {
-    return r.Error("cell_offsets", valid.message());
-  }
-  if (!matrix.allFinite()) return r.Error("projection", "contains non-finite values");
-  if (!AllFinite(projected)) return r.Error("projected", "contains non-finite values");
-  index.projection_ = DescriptorProjection(std::move(matrix));
-  index.cell_offsets_ = PodArray<uint32_t>(std::move(offsets));
-  index.descriptors_ = PodArray<Descriptor>(std::move(descriptors));
-  index.observation_ = PodArray<uint32_t>(std::move(observation));
-  index.landmark_ = PodArray<uint32_t>(std::move(landmark));
-  index.keyframe_ = PodArray<uint32_t>(std::move(keyframe));
-  index.projected_ = PodArray<float>(std::move(projected));
-  index.BuildDerived();
-  return index;
+  LONGMAP_ASSIGN_OR_RETURN(const core::ContainerReader r, core::ContainerReader::Open(path, kFormat));
+  LONGMAP_RETURN_IF_ERROR(r.VerifyAll());
+  LONGMAP_ASSIGN_OR_RETURN(const size_t header_chunk, r.Find("index"));
+  LONGMAP_ASSIGN_OR_RETURN(core::PayloadReader header, r.Fields(header_chunk));
+  Shape s;
+  LONGMAP_RETURN_IF_ERROR(header.Get(&s.projection_rows, "projection_rows"));
+  LONGMAP_RETURN_IF_ERROR(header.Get(&s.num_words, "num_words"));
+  LONGMAP_RETURN_IF_ERROR(header.Get(&s.num_entries, "num_entries"));
+  LONGMAP_RETURN_IF_ERROR(header.Get(&s.num_landmarks, "num_landmarks"));
+  LONGMAP_RETURN_IF_ERROR(header.Get(&s.num_keyframes, "num_keyframes"));
+  LONGMAP_RETURN_IF_ERROR(header.Finish());
+  return ReadChunks(r, s);
 }
 
 MultiIndexArrays InvertedMultiIndex::arrays() const {

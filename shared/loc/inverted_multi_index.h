@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "shared/core/binary_container.h"
 #include "shared/core/status.h"
 #include "shared/loc/descriptor_projection.h"
 #include "shared/loc/kmeans.h"
@@ -79,7 +80,7 @@ struct MultiIndexScratch {
 };
 
 // The stored arrays of an index, as InvertedMultiIndex::arrays() exposes them and FromArrays()
-// takes them (a localization map file holds them as sections). Entries are in cell order.
+// takes them (a localization map file holds them as chunks). Entries are in cell order.
 struct MultiIndexArrays {
   std::span<const float> codebook_soa[2];   // half_dimension[h] x num_words, dimension-major
   std::span<const uint32_t> cell_offsets;   // num_words^2 + 1
@@ -131,11 +132,28 @@ class InvertedMultiIndex {
                                                        uint64_t num_landmarks, uint64_t num_keyframes,
                                                        std::shared_ptr<const void> keeper);
 
-  // File format (binary_io.h container, magic "LMIMI", version 1): projection rows and matrix,
-  // words K, the two codebooks (SoA float32), entry count N, cell offsets (K^2 + 1 uint32), then
-  // per entry in cell order: descriptor (64 B), observation, landmark, keyframe (uint32), the
-  // projected vector (float32). Load checks every size, that offsets are monotone and end at N,
-  // that floats are finite, and the checksum.
+  // The sizes a file states before its arrays, bounded by ReadChunks before any size is computed
+  // from them.
+  struct Shape {
+    int projection_rows = 0;
+    int num_words = 0;
+    uint64_t num_entries = 0;
+    uint64_t num_landmarks = 0;  // bounds the entries' landmark indices
+    uint64_t num_keyframes = 0;  // bounds the entries' keyframe indices
+  };
+  // The index as chunks of a core binary container, the same in its own file and in a
+  // localization map: 'projection' (rows x 512 float32), 'codebook_1', 'codebook_2' (SoA
+  // float32), 'cell_offsets' (K^2 + 1 uint32), then per entry in cell order 'descriptors' (64 B),
+  // 'observations', 'landmarks', 'keyframes' (uint32), 'projected' (float32 x rows).
+  core::Status WriteChunks(core::ContainerWriter* writer) const;
+  // The index over those chunks of `reader`, used in place (the arrays view the mapping): every
+  // size against `shape`, then FromArrays' checks; errors name the file and the chunk
+  // ("map.loc: chunk 'landmarks': entry 5: landmark 9 >= 9 landmarks").
+  static core::Expected<InvertedMultiIndex> ReadChunks(const core::ContainerReader& reader, const Shape& shape);
+
+  // File format (a core binary container, magic "LMIMI", version 2): chunk 'index' (int32
+  // projection rows, int32 words K, uint64 entries, landmarks, keyframes), then WriteChunks'. Load
+  // maps the file and uses the arrays in place, after ReadChunks' checks and every checksum.
   core::Status Save(const std::string& path) const;
   static core::Expected<InvertedMultiIndex> Load(const std::string& path);
 

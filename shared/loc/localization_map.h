@@ -12,14 +12,14 @@
 //     ground-truth T_W_I, so that evaluation (`longmap localize`) can align G to the ground-truth
 //     world once. No localization code reads the ground truth.
 //
-// File (magic "LMLOC", version 1, little-endian): a fixed header with the counts and the file
-// size, a table of named sections (offset, bytes, checksum), each section 64-byte aligned, and a
-// checksum over header and table. LoadLocalizationMap memory-maps the file, checks the header,
-// every section's size against the counts, every checksum, index ranges, monotone cell offsets,
-// finite values and unit quaternions, then uses the large index arrays in place (no copy): a
-// paper-scale map (7.3M observations, ~0.9 GB) loads in well under 2 s from the page cache.
-// Errors name the file and the section or field ("map.loc: section 'descriptors': checksum
-// mismatch (corrupt file)"). SaveLocalizationMap writes through core::AtomicFileWriter.
+// File: a core binary container (shared/core/binary_container.h), magic "LMLOC", version 2: a
+// 'header' chunk with the counts, then one 64-byte aligned chunk per array, each with its CRC.
+// LoadLocalizationMap memory-maps the file, checks every checksum, every chunk's size against the
+// counts, index ranges, monotone cell offsets, finite values and unit quaternions, then uses the
+// large index arrays in place (no copy): a paper-scale map (7.3M observations, ~0.9 GB) loads in
+// well under 2 s from the page cache. Errors name the file and the chunk or field ("map.loc:
+// chunk 'descriptors' at offset 4096: checksum mismatch (corrupt file)"). SaveLocalizationMap
+// writes through core::AtomicFileWriter.
 //
 // Lifetime: the index views the mapping that the LocalizationMap owns; a Localizer created from
 // index() and p_G_landmarks() must not outlive the LocalizationMap, and the LocalizationMap must

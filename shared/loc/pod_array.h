@@ -1,8 +1,8 @@
 #pragma once
 
 // A read-only array of trivially copyable elements that either owns them (an index built in
-// memory, or read with fread) or views them inside a memory-mapped file that `keeper` keeps alive
-// (a localization map loaded in place). The hot loops see one pointer either way.
+// memory) or views them inside a memory-mapped file that `keeper` keeps alive (a localization map
+// or multi-index file loaded in place). The hot loops see one pointer either way.
 
 #include <memory>
 #include <span>

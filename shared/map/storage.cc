@@ -1,99 +1,46 @@
 #include "shared/map/storage.h"
 
-// Format, version 1. All integers and IEEE-754 doubles little-endian.
+// Format: a core::ContainerFormat (shared/core/binary_container.h), magic "\x89LONGMAP", version
+// 2. All integers and IEEE-754 doubles little-endian.
 //
-//   header   8 bytes magic "\x89LONGMAP" | u32 version | u32 crc32(magic, version)
-//   chunk    u32 tag | u64 payload bytes | payload | u32 crc32(tag, size, payload)
-//   chunks   'MISS' one mission each, then 'LMRK' landmarks (with their observation count, a
-//            reservation hint), 'VERT' vertices (each mission's in
-//            time order), 'EDGE' edges, each batched up to ~4 MiB with a u32 record count
-//            first; 'END ' last, holding the totals (missions, vertices, landmarks, edges,
-//            observations) so that a file cut at a chunk boundary is still caught. Nothing may
-//            follow 'END '.
+//   chunks   'mission' one mission each, then 'landmarks' (with their observation count, a
+//            reservation hint), 'vertices' (each mission's in time order), 'edges', each batched
+//            up to ~4 MiB with a u32 record count first; the container's end chunk catches a file
+//            cut at a chunk boundary.
 //   strings  u32 length | bytes;  ids u64 hi | u64 lo;  SE3 qx qy qz qw tx ty tz;
 //   matrices column-major doubles.
+// Version 1 had the same records in a container of its own (u32 tags, a trailing CRC per chunk,
+// a totals chunk last).
 //
 // Landmark backlinks are not stored: the keypoints' landmark ids are the one stored copy of each
 // observation, and the backlinks are rebuilt while vertices load (landmarks come first). That
 // makes a file with forward and backward links that disagree impossible, and saves 24 bytes per
 // observation. Backlink order after a load is therefore vertex order, not the order before saving.
 //
-// Why a hand-written chunked binary rather than a serialization library from Debian: protobuf
-// (what maplab uses) caps a message at 2 GiB, so a paper-scale map must be split by hand anyway,
-// and it parses repeated fields element by element; here keypoint, track and descriptor arrays are
-// written and read as blocks (memcpy speed), memory stays bounded by one chunk while streaming,
-// and a per-chunk CRC names the damaged chunk. CRC-32 (zlib, already pulled in by OpenCV) detects
-// every burst error up to 32 bits and other corruption with probability 1 - 2^-32, at GB/s.
+// The loader maps the file and decodes it chunk by chunk, releasing each chunk's pages after it,
+// so its memory beyond the map is about one chunk; the writer holds one chunk's batch at a time.
 
-#include <zlib.h>
-
-#include <bit>
-#include <cerrno>
-#include <cstdio>
 #include <cstring>
-#include <memory>
 #include <vector>
 
-#include "shared/core/atomic_file.h"
+#include "shared/core/binary_container.h"
 
 namespace longmap::map {
 namespace {
 
-static_assert(std::endian::native == std::endian::little,
-              "the map format is little-endian and is read and written by memcpy");
-
-constexpr char kMagic[8] = {'\x89', 'L', 'O', 'N', 'G', 'M', 'A', 'P'};
-constexpr size_t kHeaderBytes = 16;
-constexpr size_t kChunkHeaderBytes = 12;  // tag + size
+constexpr core::ContainerFormat kFormat{"map", "\x89LONGMAP", kMapFormatVersion};
 constexpr size_t kChunkTargetBytes = size_t{4} << 20;
-constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 32;  // a reader's sanity bound, far above 4 MiB
 
-constexpr uint32_t Tag(const char (&s)[5]) {
-  return static_cast<uint32_t>(static_cast<uint8_t>(s[0])) |
-         static_cast<uint32_t>(static_cast<uint8_t>(s[1])) << 8 |
-         static_cast<uint32_t>(static_cast<uint8_t>(s[2])) << 16 |
-         static_cast<uint32_t>(static_cast<uint8_t>(s[3])) << 24;
-}
-constexpr uint32_t kTagMission = Tag("MISS");
-constexpr uint32_t kTagLandmarks = Tag("LMRK");
-constexpr uint32_t kTagVertices = Tag("VERT");
-constexpr uint32_t kTagEdges = Tag("EDGE");
-constexpr uint32_t kTagEnd = Tag("END ");
-
-std::string TagName(uint32_t tag) {
-  std::string s;
-  for (int i = 0; i < 4; ++i) {
-    const char c = static_cast<char>((tag >> (8 * i)) & 0xff);
-    s += (c >= 0x20 && c < 0x7f) ? c : '?';
-  }
-  return s;
-}
-
-uint32_t Crc(uint32_t crc, const void* data, size_t size) {
-  const auto* p = static_cast<const Bytef*>(data);
-  while (size > 0) {  // zlib takes uInt lengths
-    const uInt n = static_cast<uInt>(std::min<size_t>(size, 1u << 30));
-    crc = static_cast<uint32_t>(crc32(crc, p, n));
-    p += n;
-    size -= n;
-  }
-  return crc;
-}
+constexpr const char* kMissionChunk = "mission";
+constexpr const char* kLandmarksChunk = "landmarks";
+constexpr const char* kVerticesChunk = "vertices";
+constexpr const char* kEdgesChunk = "edges";
 
 // --- encoding -------------------------------------------------------------------------------------
 
-class Encoder {
+// The map's field types on top of the container's payload writer.
+class Encoder : public core::PayloadWriter {
  public:
-  template <typename T>
-  void Put(const T& value) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    buf_.append(reinterpret_cast<const char*>(&value), sizeof(T));
-  }
-  void PutBytes(const void* data, size_t size) { buf_.append(static_cast<const char*>(data), size); }
-  void PutString(const std::string& s) {
-    Put(static_cast<uint32_t>(s.size()));
-    PutBytes(s.data(), s.size());
-  }
   template <typename Tag>
   void PutId(const Id<Tag>& id) {
     Put(id.hi());
@@ -106,48 +53,33 @@ class Encoder {
   }
   template <int N>
   void PutMatrix(const Eigen::Matrix<double, N, N>& m) { PutBytes(m.data(), N * N * sizeof(double)); }
-
-  std::string& buffer() { return buf_; }
-
- private:
-  std::string buf_;
 };
 
-// Batches records into chunks and writes them with their checksums.
-class ChunkWriter {
+// Batches records into chunks of about kChunkTargetBytes.
+class ChunkBatcher {
  public:
-  explicit ChunkWriter(core::AtomicFileWriter* file) : file_(file) {}
+  explicit ChunkBatcher(core::ContainerWriter* file) : file_(file) {}
 
   Encoder& encoder() { return payload_; }
   void BeginRecord() { ++records_; }
   // Writes the batch if it reached the target size (force: if it holds anything).
-  core::Status MaybeFlush(uint32_t tag, bool force = false) {
+  core::Status MaybeFlush(const char* name, bool force = false) {
     if (records_ == 0 || (!force && payload_.buffer().size() < kChunkTargetBytes)) {
       return core::Status::Ok();
     }
     std::string& body = payload_.buffer();
     std::memcpy(body.data(), &records_, sizeof(records_));
-    LONGMAP_RETURN_IF_ERROR(WriteChunk(tag, body));
-    body.assign(sizeof(uint32_t), '\0');
-    records_ = 0;
+    LONGMAP_RETURN_IF_ERROR(file_->WriteChunk(name, payload_.bytes()));
+    StartBatch();
     return core::Status::Ok();
   }
-  void StartBatch() { payload_.buffer().assign(sizeof(uint32_t), '\0'); records_ = 0; }
-
-  core::Status WriteChunk(uint32_t tag, const std::string& payload) {
-    char header[kChunkHeaderBytes];
-    const uint64_t size = payload.size();
-    std::memcpy(header, &tag, 4);
-    std::memcpy(header + 4, &size, 8);
-    uint32_t crc = Crc(0, header, sizeof(header));
-    crc = Crc(crc, payload.data(), payload.size());
-    LONGMAP_RETURN_IF_ERROR(file_->Write(header, sizeof(header)));
-    LONGMAP_RETURN_IF_ERROR(file_->Write(payload));
-    return file_->Write(&crc, sizeof(crc));
+  void StartBatch() {
+    payload_.buffer().assign(sizeof(uint32_t), '\0');
+    records_ = 0;
   }
 
  private:
-  core::AtomicFileWriter* file_;
+  core::ContainerWriter* file_;
   Encoder payload_;
   uint32_t records_ = 0;
 };
@@ -247,39 +179,12 @@ void EncodeEdge(const Edge& edge, Encoder* e) {
 
 // --- decoding -------------------------------------------------------------------------------------
 
-// Reads a chunk payload; every read is bounds-checked and names the field it was reading.
-class Decoder {
+// The map's field types on top of the container's payload reader; every read is bounds-checked
+// and names the field it was reading.
+class Decoder : public core::PayloadReader {
  public:
-  Decoder(const char* data, size_t size) : data_(data), size_(size) {}
+  using core::PayloadReader::PayloadReader;
 
-  core::Status Read(void* out, size_t n, const char* field) {
-    if (n > size_ - pos_) return Truncated(field);
-    std::memcpy(out, data_ + pos_, n);
-    pos_ += n;
-    return core::Status::Ok();
-  }
-  template <typename T>
-  core::Status Get(T* out, const char* field) {
-    return Read(out, sizeof(T), field);
-  }
-  // A count of items of at least `min_item_bytes` each: rejected before any allocation if the
-  // rest of the chunk cannot hold that many.
-  core::Status GetCount(uint64_t* n, size_t min_item_bytes, const char* field) {
-    LONGMAP_RETURN_IF_ERROR(Get(n, field));
-    if (*n > (size_ - pos_) / std::max<size_t>(min_item_bytes, 1)) {
-      return core::Corrupt(std::string("field '") + field + "': count " + std::to_string(*n) +
-                           " exceeds the chunk");
-    }
-    return core::Status::Ok();
-  }
-  core::Status GetString(std::string* s, const char* field) {
-    uint32_t n = 0;
-    LONGMAP_RETURN_IF_ERROR(Get(&n, field));
-    if (n > size_ - pos_) return Truncated(field);
-    s->assign(data_ + pos_, n);
-    pos_ += n;
-    return core::Status::Ok();
-  }
   template <typename Tag>
   core::Status GetId(Id<Tag>* id, const char* field) {
     uint64_t hi = 0;
@@ -299,9 +204,7 @@ class Decoder {
     LONGMAP_RETURN_IF_ERROR(GetVector(&t, field));
     const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
     // A zero or non-finite quaternion cannot be a rotation; normalizing it would give NaNs.
-    if (!(quat.norm() > 0.5 && quat.norm() < 2.0)) {
-      return core::Corrupt(std::string("field '") + field + "': not a unit quaternion");
-    }
+    if (!(quat.norm() > 0.5 && quat.norm() < 2.0)) return Error(field, "not a unit quaternion");
     *T = core::SE3(quat, t);
     return core::Status::Ok();
   }
@@ -309,27 +212,12 @@ class Decoder {
   core::Status GetMatrix(Eigen::Matrix<double, N, N>* m, const char* field) {
     return Read(m->data(), N * N * sizeof(double), field);
   }
-  core::Status GetFlag(bool* flag, const char* field) {
-    uint8_t b = 0;
-    LONGMAP_RETURN_IF_ERROR(Get(&b, field));
-    if (b > 1) return core::Corrupt(std::string("field '") + field + "': flag " + std::to_string(b));
-    *flag = b == 1;
-    return core::Status::Ok();
-  }
-  const char* Take(size_t n) {  // caller has bounds-checked n with GetCount
-    const char* p = data_ + pos_;
-    pos_ += n;
+  // The next n bytes in place; the caller has bounded n with GetCount.
+  const uint8_t* TakeCounted(size_t n) {
+    const uint8_t* p = nullptr;
+    LONGMAP_CHECK(Take(n, "counted bytes", &p).ok(), "a count bounded by GetCount overran the chunk");
     return p;
   }
-  bool AtEnd() const { return pos_ == size_; }
-
- private:
-  core::Status Truncated(const char* field) const {
-    return core::Corrupt(std::string("record truncated reading '") + field + "'");
-  }
-  const char* data_;
-  size_t size_;
-  size_t pos_ = 0;
 };
 
 core::Status DecodeMission(Decoder* d, Map* map) {
@@ -439,18 +327,18 @@ core::Status DecodeVertex(Decoder* d, Map* map) {
     uint64_t n = 0;
     LONGMAP_RETURN_IF_ERROR(d->GetCount(&n, kBytesPerKeypoint, "frame.keypoints"));
     // Built with reserve + append: resize would zero-fill what is overwritten right after.
-    const char* in = d->Take(n * 5 * sizeof(double));
+    const uint8_t* in = d->TakeCounted(n * 5 * sizeof(double));
     f.keypoints.reserve(n);
     for (uint64_t k = 0; k < n; ++k) {
       double values[5];
       std::memcpy(values, in + k * sizeof(values), sizeof(values));
       f.keypoints.push_back({Eigen::Vector2d(values[0], values[1]), values[2], values[3], values[4]});
     }
-    const auto* descriptors = reinterpret_cast<const uint8_t*>(d->Take(n * kDescriptorBytes));
+    const uint8_t* descriptors = d->TakeCounted(n * kDescriptorBytes);
     f.descriptors.assign(descriptors, descriptors + n * kDescriptorBytes);
     f.track_ids.resize(n);
-    std::memcpy(f.track_ids.data(), d->Take(n * sizeof(int64_t)), n * sizeof(int64_t));
-    const char* ids = d->Take(n * 16);
+    std::memcpy(f.track_ids.data(), d->TakeCounted(n * sizeof(int64_t)), n * sizeof(int64_t));
+    const uint8_t* ids = d->TakeCounted(n * 16);
     f.landmark_ids.reserve(n);
     for (uint64_t k = 0; k < n; ++k) {
       uint64_t hi = 0;
@@ -506,180 +394,82 @@ core::Status DecodeEdge(Decoder* d, Map* map) {
   return map->AddEdge(std::move(e));
 }
 
-// A FILE* that closes itself.
-struct FileCloser {
-  void operator()(std::FILE* f) const { std::fclose(f); }
-};
-
-core::Status ReadExact(std::FILE* file, void* out, size_t n) {
-  return std::fread(out, 1, n, file) == n ? core::Status::Ok()
-                                          : core::IoError(std::string("read failed: ") + std::strerror(errno));
-}
-
-core::Status LoadInto(std::FILE* file, uint64_t file_size, Map* map,
-                      core::ProgressReporter* progress) {
-  // Header.
-  if (file_size < kHeaderBytes) {
-    return core::Corrupt("truncated: " + std::to_string(file_size) + " bytes, shorter than a map header");
-  }
-  char header[kHeaderBytes];
-  LONGMAP_RETURN_IF_ERROR(ReadExact(file, header, sizeof(header)));
-  if (std::memcmp(header, kMagic, sizeof(kMagic)) != 0) {
-    return core::ParseError("not a longmap map file (bad magic)");
-  }
-  uint32_t version = 0;
-  uint32_t header_crc = 0;
-  std::memcpy(&version, header + 8, 4);
-  std::memcpy(&header_crc, header + 12, 4);
-  if (Crc(0, header, 12) != header_crc) return core::Corrupt("header checksum mismatch");
-  if (version != kMapFormatVersion) {
-    return core::Unsupported("version " + std::to_string(version) + " not supported (this build reads version " +
-                             std::to_string(kMapFormatVersion) + ")");
-  }
-
-  // Chunks, in the order the writer puts them.
-  const uint32_t order[] = {kTagMission, kTagLandmarks, kTagVertices, kTagEdges, kTagEnd};
-  int phase = 0;
-  uint64_t offset = kHeaderBytes;
-  std::vector<char> payload;
-  uint64_t observation_budget = file_size / 16;
-  while (true) {
-    if (offset == file_size) return core::Corrupt("truncated: no end chunk after offset " + std::to_string(offset));
-    if (file_size - offset < kChunkHeaderBytes + 4) {
-      return core::Corrupt("truncated: " + std::to_string(file_size - offset) + " bytes at offset " +
-                           std::to_string(offset) + ", too few for a chunk");
+core::Status LoadInto(const core::ContainerReader& file, Map* map, core::ProgressReporter* progress) {
+  // Chunks in the order the writer puts them.
+  const char* const order[] = {kMissionChunk, kLandmarksChunk, kVerticesChunk, kEdgesChunk};
+  size_t phase = 0;
+  uint64_t observation_budget = file.file()->size() / 16;
+  for (size_t i = 0; i < file.num_chunks(); ++i) {
+    const std::string& name = file.chunk(i).name;
+    size_t chunk_phase = std::size(order);
+    for (size_t p = 0; p < std::size(order); ++p) {
+      if (name == order[p]) chunk_phase = p;
     }
-    char chunk_header[kChunkHeaderBytes];
-    LONGMAP_RETURN_IF_ERROR(ReadExact(file, chunk_header, sizeof(chunk_header)));
-    uint32_t tag = 0;
-    uint64_t size = 0;
-    std::memcpy(&tag, chunk_header, 4);
-    std::memcpy(&size, chunk_header + 4, 8);
-    const std::string where = "chunk '" + TagName(tag) + "' at offset " + std::to_string(offset);
-    if (size > kMaxChunkBytes || size > file_size - offset - kChunkHeaderBytes - 4) {
-      return core::Corrupt(where + ": size " + std::to_string(size) + " runs past the end of the file (truncated?)");
-    }
-    payload.resize(size + 4);
-    LONGMAP_RETURN_IF_ERROR(ReadExact(file, payload.data(), payload.size()));
-    uint32_t stored_crc = 0;
-    std::memcpy(&stored_crc, payload.data() + size, 4);
-    const uint32_t crc = Crc(Crc(0, chunk_header, sizeof(chunk_header)), payload.data(), size);
-    if (crc != stored_crc) return core::Corrupt(where + ": checksum mismatch");
-
-    int tag_phase = -1;
-    for (int i = 0; i < 5; ++i) {
-      if (order[i] == tag) tag_phase = i;
-    }
-    if (tag_phase < 0) return core::Corrupt(where + ": unknown chunk type");
-    if (tag_phase < phase) {
-      return core::Corrupt(where + ": out of order");
-    }
-    phase = tag_phase;
-    offset += kChunkHeaderBytes + size + 4;
-
-    Decoder d(payload.data(), size);
+    if (chunk_phase == std::size(order)) return core::Corrupt(file.Where(i) + ": unknown chunk type");
+    if (chunk_phase < phase) return core::Corrupt(file.Where(i) + ": out of order");
+    phase = chunk_phase;
+    LONGMAP_ASSIGN_OR_RETURN(const std::span<const uint8_t> payload, file.Payload(i));
+    Decoder d(payload, "");
     core::Status status;
-    if (tag == kTagEnd) {
-      uint64_t totals[5];
-      status = d.Read(totals, sizeof(totals), "end.totals");
-      if (status.ok()) {
-        const uint64_t actual[5] = {map->num_missions(), map->num_vertices(), map->num_landmarks(),
-                                    map->num_edges(), map->num_observations()};
-        for (int i = 0; i < 5; ++i) {
-          if (totals[i] != actual[i]) {
-            status = core::Corrupt("the end chunk's totals disagree with the chunks read (truncated?)");
-          }
-        }
-      }
-      if (status.ok() && !d.AtEnd()) status = core::Corrupt("trailing bytes in the chunk");
-      if (status.ok() && offset != file_size) {
-        return core::Corrupt("trailing bytes after the end chunk at offset " + std::to_string(offset));
-      }
-      if (!status.ok()) return status.WithContext(where);
-      return core::Status::Ok();
-    }
-    if (tag == kTagMission) {
+    if (name == kMissionChunk) {
       status = DecodeMission(&d, map);
     } else {
       uint32_t records = 0;
       status = d.Get(&records, "record count");
       for (uint32_t r = 0; status.ok() && r < records; ++r) {
-        if (tag == kTagLandmarks) status = DecodeLandmark(&d, map, &observation_budget);
-        if (tag == kTagVertices) status = DecodeVertex(&d, map);
-        if (tag == kTagEdges) status = DecodeEdge(&d, map);
+        if (name == kLandmarksChunk) status = DecodeLandmark(&d, map, &observation_budget);
+        if (name == kVerticesChunk) status = DecodeVertex(&d, map);
+        if (name == kEdgesChunk) status = DecodeEdge(&d, map);
       }
-      if (status.ok() && tag == kTagVertices && progress != nullptr) progress->Add(records);
+      if (status.ok() && name == kVerticesChunk && progress != nullptr) progress->Add(records);
     }
-    if (status.ok() && !d.AtEnd()) status = core::Corrupt("trailing bytes in the chunk");
-    if (!status.ok()) return status.WithContext(where);
+    if (status.ok()) status = d.Finish();
+    if (!status.ok()) return status.WithContext(file.Where(i));
+    file.Release(i);
   }
+  return core::Status::Ok();
 }
 
 }  // namespace
 
 core::Status SaveMap(const Map& map, const std::string& path, core::ProgressReporter* progress) {
-  auto opened = core::AtomicFileWriter::Open(path);
-  if (!opened.ok()) return opened.status();
-  core::AtomicFileWriter& file = *opened;
-
-  char header[kHeaderBytes];
-  std::memcpy(header, kMagic, sizeof(kMagic));
-  std::memcpy(header + 8, &kMapFormatVersion, 4);
-  const uint32_t header_crc = Crc(0, header, 12);
-  std::memcpy(header + 12, &header_crc, 4);
-  LONGMAP_RETURN_IF_ERROR(file.Write(header, sizeof(header)));
-
-  ChunkWriter chunks(&file);
+  LONGMAP_ASSIGN_OR_RETURN(core::ContainerWriter file, core::ContainerWriter::Open(path, kFormat));
   for (const MissionId& id : map.mission_ids()) {
     Encoder e;
     EncodeMission(map.mission(id), &e);
-    LONGMAP_RETURN_IF_ERROR(chunks.WriteChunk(kTagMission, e.buffer()));
+    LONGMAP_RETURN_IF_ERROR(file.WriteChunk(kMissionChunk, e.bytes()));
   }
+  ChunkBatcher chunks(&file);
   chunks.StartBatch();
   for (const auto& [id, landmark] : map.landmarks()) {
     chunks.BeginRecord();
     EncodeLandmark(landmark, &chunks.encoder());
-    LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kTagLandmarks));
+    LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kLandmarksChunk));
   }
-  LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kTagLandmarks, /*force=*/true));
+  LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kLandmarksChunk, /*force=*/true));
   for (const MissionId& mission_id : map.mission_ids()) {
     for (const VertexId& id : map.MissionVertices(mission_id)) {
       chunks.BeginRecord();
       EncodeVertex(map.vertex(id), &chunks.encoder());
-      LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kTagVertices));
+      LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kVerticesChunk));
       if (progress != nullptr) progress->Add();
     }
   }
-  LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kTagVertices, /*force=*/true));
+  LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kVerticesChunk, /*force=*/true));
   for (const auto& [id, edge] : map.edges()) {
     chunks.BeginRecord();
     EncodeEdge(edge, &chunks.encoder());
-    LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kTagEdges));
+    LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kEdgesChunk));
   }
-  LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kTagEdges, /*force=*/true));
-
-  Encoder end;
-  end.Put(static_cast<uint64_t>(map.num_missions()));
-  end.Put(static_cast<uint64_t>(map.num_vertices()));
-  end.Put(static_cast<uint64_t>(map.num_landmarks()));
-  end.Put(static_cast<uint64_t>(map.num_edges()));
-  end.Put(static_cast<uint64_t>(map.num_observations()));
-  LONGMAP_RETURN_IF_ERROR(chunks.WriteChunk(kTagEnd, end.buffer()));
-  const core::Status committed = file.Commit();
-  if (!committed.ok()) return committed;
-  return core::Status::Ok();
+  LONGMAP_RETURN_IF_ERROR(chunks.MaybeFlush(kEdgesChunk, /*force=*/true));
+  return file.Commit();
 }
 
 core::Expected<Map> LoadMap(const std::string& path, core::ProgressReporter* progress) {
-  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
-  if (!file) return core::NotFound(path + ": cannot open map file: " + std::strerror(errno));
-  if (std::fseek(file.get(), 0, SEEK_END) != 0) return core::IoError(path + ": cannot seek");
-  const long size = std::ftell(file.get());
-  if (size < 0) return core::IoError(path + ": cannot tell size (not a regular file?)");
-  std::rewind(file.get());
+  LONGMAP_ASSIGN_OR_RETURN(const core::ContainerReader file,
+                           core::ContainerReader::Open(path, kFormat, core::MappedFile::Access::kSequential));
   Map map;
-  const core::Status status = LoadInto(file.get(), static_cast<uint64_t>(size), &map, progress);
-  if (!status.ok()) return status.WithContext(path);
+  LONGMAP_RETURN_IF_ERROR(LoadInto(file, &map, progress));
   return map;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
-// Map files: a versioned, chunked, checksummed binary (format described in storage.cc).
+// Map files: a format of the core binary container (shared/core/binary_container.h), its
+// records described in storage.cc.
 //
 // SaveMap writes through core::AtomicFileWriter: a crash at any moment leaves the previous file or
 // the new one. LoadMap returns the whole map or an error naming the file and what is wrong
@@ -20,7 +21,7 @@ namespace longmap::map {
 // The format this build writes. It reads exactly this version and rejects others with
 // "version X not supported"; a later build that changes the format bumps it and keeps a reader
 // for every version it still accepts.
-constexpr uint32_t kMapFormatVersion = 1;
+constexpr uint32_t kMapFormatVersion = 2;
 
 // `progress`, if given, counts vertices.
 core::Status SaveMap(const Map& map, const std::string& path,

@@ -95,7 +95,7 @@ TEST_F(LocalizeCliTest, ExportsTheGoodLandmarksAndRefusesADamagedMap) {
   ASSERT_TRUE(core::WriteFileAtomically(loc, damaged).ok());
   r = Run("localize '" + loc + "' '" + Path("no_dataset") + "'");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find(loc + ": section '"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(loc + ": chunk '"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("checksum mismatch (corrupt file)"), std::string::npos) << r.err;
 
   r = Run("export-loc '" + map_path + "' -o '" + loc + "' --projection '" + Path("none.lmproj") + "'");

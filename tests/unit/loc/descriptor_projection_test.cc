@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <random>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
+#include <zlib.h>
 #include <gtest/gtest.h>
 
 #include "shared/core/atomic_file.h"
@@ -229,22 +231,25 @@ TEST_F(DescriptorProjectionTest, SavesLoadsAndRejectsDamagedFiles) {
 
   auto contents = core::ReadFileToString(path);
   ASSERT_TRUE(contents.ok());
+  // Layout (core binary container): 'shape' header at 32, 'matrix' header at 96, payload at 128.
   std::string damaged = *contents;
-  damaged[100] ^= 0x01;
+  damaged[200] ^= 0x01;
   ASSERT_TRUE(core::WriteFileAtomically(path, damaged).ok());
   auto corrupt = DescriptorProjection::Load(path);
   ASSERT_FALSE(corrupt.ok());
-  EXPECT_EQ(corrupt.status().message(),
-            path + ": field 'checksum': stored checksum does not match the content (corrupt file)");
+  EXPECT_EQ(corrupt.status().message(), path + ": chunk 'matrix' at offset 96: checksum mismatch (corrupt file)");
 
   ASSERT_TRUE(core::WriteFileAtomically(path, contents->substr(0, 5000)).ok());
   auto truncated = DescriptorProjection::Load(path);
   ASSERT_FALSE(truncated.ok());
-  EXPECT_NE(truncated.status().message().find("field 'matrix'"), std::string::npos);
+  EXPECT_NE(truncated.status().message().find("chunk 'matrix'"), std::string::npos);
   EXPECT_NE(truncated.status().message().find("truncated"), std::string::npos);
 
   std::string wrong_version = *contents;
   wrong_version[8] = 9;
+  const uint32_t header_crc =
+      static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(wrong_version.data()), 12));
+  std::memcpy(wrong_version.data() + 12, &header_crc, 4);
   ASSERT_TRUE(core::WriteFileAtomically(path, wrong_version).ok());
   auto unsupported = DescriptorProjection::Load(path);
   ASSERT_FALSE(unsupported.ok());

@@ -210,14 +210,15 @@ TEST_F(InvertedMultiIndexTest, SavesLoadsAndRejectsDamage) {
   ASSERT_TRUE(core::WriteFileAtomically(path, damaged).ok());
   auto corrupt = InvertedMultiIndex::Load(path);
   ASSERT_FALSE(corrupt.ok());
-  EXPECT_EQ(corrupt.status().message(),
-            path + ": field 'checksum': stored checksum does not match the content (corrupt file)");
+  EXPECT_EQ(corrupt.status().message().rfind(path + ": chunk '", 0), 0u) << corrupt.status().message();
+  EXPECT_NE(corrupt.status().message().find(": checksum mismatch (corrupt file)"), std::string::npos)
+      << corrupt.status().message();
 
   ASSERT_TRUE(core::WriteFileAtomically(path, contents->substr(0, contents->size() / 3)).ok());
   auto truncated = InvertedMultiIndex::Load(path);
   ASSERT_FALSE(truncated.ok());
   EXPECT_EQ(truncated.status().code(), core::StatusCode::kCorrupt);
-  EXPECT_NE(truncated.status().message().find("truncated or corrupt file"), std::string::npos)
+  EXPECT_NE(truncated.status().message().find("(truncated file)"), std::string::npos)
       << truncated.status().message();
   std::filesystem::remove(path);
 }

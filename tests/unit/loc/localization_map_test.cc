@@ -11,20 +11,22 @@
 
 #include <gtest/gtest.h>
 
+#include <zlib.h>
+
 #include "shared/core/atomic_file.h"
-#include "shared/loc/binary_io.h"
+#include "shared/core/binary_container.h"
 #include "shared/loc/localizer.h"
 #include "tests/unit/map/synthetic_map.h"
 
 namespace longmap::loc {
 namespace {
 
-// Header layout of version 1 (localization_map_io.cc), for the forgery tests: counts at fixed
-// offsets, then 48-byte section entries (name[24], offset, bytes, checksum), then the header sum.
-constexpr size_t kHeaderBytes = 128;
-constexpr size_t kVersionOffset = 8;
-constexpr size_t kNumSections = 17;
-constexpr size_t kEntryBytes = 48;
+// The chunks of a localization map, in file order (localization_map_io.cc).
+constexpr size_t kNumChunks = 18;
+constexpr const char* kChunkNames[kNumChunks] = {
+    "header", "projection", "codebook_1", "codebook_2", "cell_offsets", "descriptors", "observations",
+    "landmarks", "keyframes", "projected", "p_G_landmarks", "landmark_ids", "kf_vertex_ids",
+    "kf_mission_ids", "kf_t_ns", "kf_T_G_I", "kf_T_W_I", "kf_has_gt"};
 
 class LocalizationMapTest : public ::testing::Test {
  protected:
@@ -63,24 +65,24 @@ class LocalizationMapTest : public ::testing::Test {
     EXPECT_TRUE(SaveLocalizationMap(*built, path).ok());
     return core::ReadFileToString(path).value();
   }
-  // Offset and byte count of section `s` in a saved file.
-  static std::pair<uint64_t, uint64_t> SectionRange(const std::string& bytes, size_t s) {
-    uint64_t offset, size;
-    std::memcpy(&offset, bytes.data() + kHeaderBytes + s * kEntryBytes + 24, 8);
-    std::memcpy(&size, bytes.data() + kHeaderBytes + s * kEntryBytes + 32, 8);
-    return {offset, size};
+  // The chunks of the saved file at `path`, read with the container's own reader.
+  static std::vector<core::ChunkInfo> Chunks(const std::string& path) {
+    std::vector<core::ChunkInfo> chunks;
+    constexpr core::ContainerFormat kFormat{"localization map", "LMLOC\0\0\0", 2};
+    auto reader = core::ContainerReader::Open(path, kFormat);
+    EXPECT_TRUE(reader.ok()) << reader.status().ToString();
+    for (size_t i = 0; reader.ok() && i < reader->num_chunks(); ++i) chunks.push_back(reader->chunk(i));
+    return chunks;
   }
-  // Recomputes section s's checksum and the header checksum: a well-formed file with forged content.
-  static void Reseal(std::string* bytes, size_t s) {
-    const auto [offset, size] = SectionRange(*bytes, s);
-    Checksum section;
-    section.Update(bytes->data() + offset, size);
-    const uint64_t value = section.value();
-    std::memcpy(bytes->data() + kHeaderBytes + s * kEntryBytes + 40, &value, 8);
-    Checksum header;
-    header.Update(bytes->data(), kHeaderBytes + kNumSections * kEntryBytes);
-    const uint64_t header_value = header.value();
-    std::memcpy(bytes->data() + kHeaderBytes + kNumSections * kEntryBytes, &header_value, 8);
+  static uint32_t Crc(const char* data, size_t size, uint32_t crc = 0) {
+    return static_cast<uint32_t>(crc32(crc, reinterpret_cast<const Bytef*>(data), static_cast<uInt>(size)));
+  }
+  // Recomputes a chunk's CRC (over the first 28 bytes of its header and its payload): a
+  // well-formed file with forged content.
+  static void Reseal(std::string* bytes, const core::ChunkInfo& chunk) {
+    const uint32_t crc = Crc(bytes->data() + chunk.payload_offset, chunk.payload_bytes,
+                             Crc(bytes->data() + chunk.header_offset, 28));
+    std::memcpy(bytes->data() + chunk.header_offset + 28, &crc, 4);
   }
   static std::string LoadError(const std::string& path, const std::string& bytes) {
     EXPECT_TRUE(core::WriteFileAtomically(path, bytes).ok());
@@ -239,78 +241,97 @@ TEST_F(LocalizationMapTest, RejectsEveryKindOfDamageWithItsMessage) {
 
   auto missing = LoadLocalizationMap(path + ".missing");
   ASSERT_FALSE(missing.ok());
-  EXPECT_EQ(missing.status().code(), core::StatusCode::kIoError);
-  EXPECT_EQ(missing.status().message(), path + ".missing: cannot open: No such file or directory");
+  EXPECT_EQ(missing.status().code(), core::StatusCode::kNotFound);
+  EXPECT_EQ(missing.status().message(), path + ".missing: cannot open localization map file: No such file or directory");
 
-  EXPECT_EQ(LoadError(path, good.substr(0, 10)), path + ": 10 bytes is too short for the header (truncated file)");
-  EXPECT_EQ(LoadError(path, good.substr(0, good.size() / 2)),
-            path + ": the header says " + std::to_string(good.size()) + " bytes, the file has " +
-                std::to_string(good.size() / 2) + " (truncated file)");
+  const std::vector<core::ChunkInfo> chunks = Chunks(path);
+  ASSERT_EQ(chunks.size(), kNumChunks);
+  for (size_t c = 0; c < kNumChunks; ++c) EXPECT_EQ(chunks[c].name, kChunkNames[c]);
+  auto chunk = [&](const std::string& name) {
+    for (const core::ChunkInfo& c : chunks) {
+      if (c.name == name) return c;
+    }
+    ADD_FAILURE() << "no chunk " << name;
+    return core::ChunkInfo{};
+  };
+
+  EXPECT_EQ(LoadError(path, good.substr(0, 10)),
+            path + ": 10 bytes, too short for a localization map file header (truncated file)");
+  // Cut in the middle of the largest chunk.
+  const core::ChunkInfo& cut = *std::max_element(chunks.begin(), chunks.end(), [](const auto& a, const auto& b) {
+    return a.payload_bytes < b.payload_bytes;
+  });
+  const size_t cut_at = cut.payload_offset + cut.payload_bytes / 2;
+  EXPECT_EQ(LoadError(path, good.substr(0, cut_at)),
+            path + ": chunk '" + cut.name + "' at offset " + std::to_string(cut.header_offset) + ": " +
+                std::to_string(cut.payload_bytes) + " bytes run past the end of the " + std::to_string(cut_at) +
+                "-byte file (truncated file)");
 
   std::string bytes = good;
   bytes[0] = 'X';
-  EXPECT_EQ(LoadError(path, bytes), path + ": not a localization map (wrong magic)");
+  EXPECT_EQ(LoadError(path, bytes), path + ": not a localization map file (wrong magic)");
 
   bytes = good;
-  const uint32_t version = 2;
-  std::memcpy(bytes.data() + kVersionOffset, &version, 4);
-  EXPECT_EQ(LoadError(path, bytes), path + ": localization map version 2 not supported, this build reads version 1");
+  const uint32_t version = 3;
+  std::memcpy(bytes.data() + 8, &version, 4);
+  const uint32_t header_crc = Crc(bytes.data(), 12);
+  std::memcpy(bytes.data() + 12, &header_crc, 4);
+  EXPECT_EQ(LoadError(path, bytes), path + ": localization map version 3 not supported, this build reads version 2");
 
-  bytes = good;
-  bytes[40] ^= 0x01;  // num_observations
-  EXPECT_EQ(LoadError(path, bytes), path + ": header: checksum mismatch (corrupt file)");
-
-  // One flipped bit in each section is caught by that section's checksum.
-  const char* names[kNumSections] = {"projection", "codebook_1", "codebook_2", "cell_offsets", "descriptors",
-                                     "observations", "landmarks", "keyframes", "projected", "p_G_landmarks",
-                                     "landmark_ids", "kf_vertex_ids", "kf_mission_ids", "kf_t_ns", "kf_T_G_I",
-                                     "kf_T_W_I", "kf_has_ground_truth"};
-  for (size_t s = 0; s < kNumSections; ++s) {
+  // One flipped bit in each chunk is caught by that chunk's checksum.
+  for (const core::ChunkInfo& c : chunks) {
     bytes = good;
-    const auto [offset, size] = SectionRange(bytes, s);
-    ASSERT_GT(size, 0u);
-    bytes[offset + size / 2] ^= 0x10;
-    EXPECT_EQ(LoadError(path, bytes), path + ": section '" + names[s] + "': checksum mismatch (corrupt file)");
+    ASSERT_GT(c.payload_bytes, 0u);
+    bytes[c.payload_offset + c.payload_bytes / 2] ^= 0x10;
+    EXPECT_EQ(LoadError(path, bytes), path + ": chunk '" + c.name + "' at offset " +
+                                          std::to_string(c.header_offset) + ": checksum mismatch (corrupt file)");
   }
 
   // Forged files (checksums recomputed): the structural checks still reject them.
-  auto forge = [&](size_t s, size_t element_offset, const void* value, size_t size) {
+  auto forge = [&](const std::string& name, size_t element_offset, const void* value, size_t size) {
     std::string out = good;
-    std::memcpy(out.data() + SectionRange(out, s).first + element_offset, value, size);
-    Reseal(&out, s);
+    const core::ChunkInfo c = chunk(name);
+    std::memcpy(out.data() + c.payload_offset + element_offset, value, size);
+    Reseal(&out, c);
     return out;
   };
+
   ASSERT_TRUE(core::WriteFileAtomically(path, good).ok());
   auto built = LoadLocalizationMap(path);
   ASSERT_TRUE(built.ok()) << built.status().ToString();
   const uint32_t num_landmarks = static_cast<uint32_t>(built->num_landmarks());
   const uint32_t num_keyframes = static_cast<uint32_t>(built->num_keyframes());
-  EXPECT_EQ(LoadError(path, forge(6, 4 * 3, &num_landmarks, 4)),
-            path + ": section 'landmarks': entry 3: landmark " + std::to_string(num_landmarks) + " >= " +
+  // A count that would size a table of 2^40 keyframes is refused before anything is allocated.
+  const uint64_t many = uint64_t{1} << 40;
+  EXPECT_EQ(LoadError(path, forge("header", 8, &many, 8)),
+            path + ": counts beyond 2^32 (entries " + std::to_string(built->num_observations()) + ", landmarks " +
+                std::to_string(num_landmarks) + ", keyframes " + std::to_string(many) + ")");
+  EXPECT_EQ(LoadError(path, forge("landmarks", 4 * 3, &num_landmarks, 4)),
+            path + ": chunk 'landmarks': entry 3: landmark " + std::to_string(num_landmarks) + " >= " +
                 std::to_string(num_landmarks) + " landmarks");
-  EXPECT_EQ(LoadError(path, forge(7, 0, &num_keyframes, 4)),
-            path + ": section 'keyframes': entry 0: keyframe " + std::to_string(num_keyframes) + " >= " +
+  EXPECT_EQ(LoadError(path, forge("keyframes", 0, &num_keyframes, 4)),
+            path + ": chunk 'keyframes': entry 0: keyframe " + std::to_string(num_keyframes) + " >= " +
                 std::to_string(num_keyframes) + " keyframes");
   const uint32_t first_observation = built->index().arrays().observations[0];
-  EXPECT_EQ(LoadError(path, forge(5, 4, &first_observation, 4)),
-            path + ": section 'observations': entry 1 names observation " + std::to_string(first_observation) +
+  EXPECT_EQ(LoadError(path, forge("observations", 4, &first_observation, 4)),
+            path + ": chunk 'observations': entry 1 names observation " + std::to_string(first_observation) +
                 " a second time");
   const uint32_t huge = 0xFFFFFFF0u;
-  EXPECT_EQ(LoadError(path, forge(3, 4, &huge, 4)), path + ": section 'cell_offsets': decreasing at cell 1");
+  EXPECT_EQ(LoadError(path, forge("cell_offsets", 4, &huge, 4)), path + ": chunk 'cell_offsets': decreasing at cell 1");
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(LoadError(path, forge(9, 3 * 8 * 2 + 8, &nan, 8)),
-            path + ": section 'p_G_landmarks': landmark 2: non-finite position");
+  EXPECT_EQ(LoadError(path, forge("p_G_landmarks", 3 * 8 * 2 + 8, &nan, 8)),
+            path + ": chunk 'p_G_landmarks': landmark 2: non-finite position");
   const float inf = std::numeric_limits<float>::infinity();
-  EXPECT_EQ(LoadError(path, forge(8, 40, &inf, 4)), path + ": section 'projected': non-finite values");
+  EXPECT_EQ(LoadError(path, forge("projected", 40, &inf, 4)), path + ": chunk 'projected': non-finite values");
   const double half = 0.5;
-  EXPECT_EQ(LoadError(path, forge(14, 56 * 4 + 24, &half, 8)),
-            path + ": section 'kf_T_G_I': keyframe 4: not a finite pose with a unit quaternion");
+  EXPECT_EQ(LoadError(path, forge("kf_T_G_I", 56 * 4 + 24, &half, 8)),
+            path + ": chunk 'kf_T_G_I': keyframe 4: not a finite pose with a unit quaternion");
   const uint8_t two = 2;
-  EXPECT_EQ(LoadError(path, forge(16, 1, &two, 1)),
-            path + ": section 'kf_has_ground_truth': keyframe 1: 2, expected 0 or 1");
+  EXPECT_EQ(LoadError(path, forge("kf_has_gt", 1, &two, 1)),
+            path + ": chunk 'kf_has_gt': keyframe 1: 2, expected 0 or 1");
   const uint64_t zero_id[2] = {0, 0};
-  EXPECT_EQ(LoadError(path, forge(10, 0, zero_id, 16)),
-            path + ": section 'landmark_ids': landmark 0: invalid (zero) id");
+  EXPECT_EQ(LoadError(path, forge("landmark_ids", 0, zero_id, 16)),
+            path + ": chunk 'landmark_ids': landmark 0: invalid (zero) id");
   std::filesystem::remove(path);
 }
 

@@ -204,7 +204,7 @@ TEST_F(StorageTest, EveryTruncationIsACleanError) {
   }
   Write(cut_path, bytes.substr(0, 3));
   EXPECT_EQ(LoadMap(cut_path).status().message(),
-            cut_path + ": truncated: 3 bytes, shorter than a map header");
+            cut_path + ": 3 bytes, too short for a map file header (truncated file)");
 }
 
 TEST_F(StorageTest, EveryFlippedByteIsACleanError) {
@@ -227,7 +227,7 @@ TEST_F(StorageTest, EveryFlippedByteIsACleanError) {
 TEST_F(StorageTest, WrongTypeAndMissingFilesAreRejectedByName) {
   const std::string text = Path("notes.txt");
   Write(text, "this is a text file, not a map; it is long enough to hold a header\n");
-  EXPECT_EQ(LoadMap(text).status().message(), text + ": not a longmap map file (bad magic)");
+  EXPECT_EQ(LoadMap(text).status().message(), text + ": not a map file (wrong magic)");
   EXPECT_EQ(LoadMap(Path("missing.lmap")).status().code(), core::StatusCode::kNotFound);
   EXPECT_FALSE(LoadMap(dir_.string()).ok());  // a directory
 }
@@ -236,15 +236,16 @@ TEST_F(StorageTest, AnotherVersionIsRejectedWithItsNumber) {
   const std::string path = Path("map.lmap");
   ASSERT_TRUE(SaveMap(synthetic_.map, path).ok());
   std::string bytes = Read(path);
-  const uint32_t version = 2;
+  const uint32_t version = kMapFormatVersion + 1;
   std::memcpy(bytes.data() + 8, &version, 4);
   const uint32_t crc = static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(bytes.data()), 12));
   std::memcpy(bytes.data() + 12, &crc, 4);
   Write(path, bytes);
   const auto loaded = LoadMap(path);
   EXPECT_EQ(loaded.status().code(), core::StatusCode::kUnsupported);
-  EXPECT_EQ(loaded.status().message(),
-            path + ": version 2 not supported (this build reads version 1)");
+  EXPECT_EQ(loaded.status().message(), path + ": map version " + std::to_string(version) +
+                                           " not supported, this build reads version " +
+                                           std::to_string(kMapFormatVersion));
 }
 
 TEST_F(StorageTest, SaveKilledMidwayLeavesThePreviousFile) {
@@ -280,8 +281,12 @@ TEST_F(StorageTest, SaveKilledMidwayLeavesThePreviousFile) {
                 loaded->num_vertices() == big.num_vertices());
     ASSERT_TRUE(SaveMap(previous, path).ok());
   }
-  // A killed writer leaves its temporary file behind, never a damaged target.
+  // A killed writer leaves its temporary file behind, never a damaged target, and the next save
+  // of the same file removes it.
   EXPECT_EQ(LoadMap(path).value().num_vertices(), previous.num_vertices());
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+  }
 }
 
 }  // namespace
