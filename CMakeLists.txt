@@ -31,8 +31,9 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-# longmapd (daemon/): iceoryx for the threads' topics, Cyclone DDS for the outputs (its
-# idlc-generated types are C, hence the language), libsystemd for sd_notify.
+# longmapd (daemon/): iceoryx for the threads' topics, libsystemd for sd_notify; Cyclone DDS for
+# the outputs (ros_dds/, also read by `longmap echo`; its idlc-generated types are C, hence the
+# language).
 enable_language(C)
 find_package(iceoryx_posh CONFIG REQUIRED)
 find_package(CycloneDDS CONFIG REQUIRED)
@@ -73,6 +74,7 @@ function(longmap_add_library name)
 endfunction()
 
 add_subdirectory(shared)
+add_subdirectory(ros_dds)
 add_subdirectory(drivers)
 add_subdirectory(mapper)
 add_subdirectory(daemon)

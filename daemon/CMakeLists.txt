@@ -1,9 +1,7 @@
-# daemon/: longmapd. Three libraries so that each test links only what it exercises:
+# daemon/: longmapd. Two libraries so that each test links only what it exercises:
 #   longmap_daemon_core  the pure parts: options, fusion, latency, report, map swap
-#   longmap_dds          Cyclone DDS types (idlc, build time) + a C++ layer; `longmap echo` too
 #   longmap_daemon       the thread graph over iceoryx, sd_notify, the pipeline
-# and the executable longmapd.
-add_subdirectory(dds)
+# and the executable longmapd. Its DDS outputs are ros_dds/ (longmap_ros_dds).
 
 longmap_add_library(daemon_core
   SOURCES daemon_options.cc latency_stats.cc t_g_m_fusion.cc daemon_report.cc
@@ -14,7 +12,7 @@ longmap_add_library(daemon_core
 longmap_add_library(daemon
   SOURCES ipc.cc notifier.cc sensor_publisher.cc vio_worker.cc localization_worker.cc
           output_worker.cc pipeline.cc map_loader.cc
-  DEPS longmap::daemon_core longmap::dds longmap::drivers longmap::drivers_replay
+  DEPS longmap::daemon_core longmap::ros_dds longmap::drivers longmap::drivers_replay
        longmap::drivers_record longmap::eval longmap::io iceoryx_posh::iceoryx_posh
        PkgConfig::SYSTEMD)
 

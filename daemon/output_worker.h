@@ -15,12 +15,12 @@
 #include "iceoryx_posh/popo/wait_set.hpp"
 
 #include "daemon/daemon_options.h"
-#include "daemon/dds/dds_io.h"
 #include "daemon/notifier.h"
 #include "daemon/pipeline_stats.h"
 #include "daemon/sequence_tracker.h"
 #include "daemon/t_g_m_fusion.h"
 #include "daemon/topics.h"
+#include "ros_dds/dds_io.h"
 #include "shared/io/trajectory.h"
 
 namespace longmap::daemon {

@@ -4,14 +4,15 @@
 // CLOCK_MONOTONIC, so the latency is meaningful on the same host only.
 
 #include <cstdio>
+#include <numeric>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
-#include "daemon/dds/dds_io.h"
-#include "daemon/latency_stats.h"
 #include "mapper/cli/command.h"
+#include "ros_dds/dds_io.h"
+#include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
 
 namespace longmap::cli {
@@ -45,6 +46,21 @@ void PrintSample(const dds::ReceivedSample& s, double latency_ms) {
                 sigma[3], sigma[4], sigma[5]);
   }
   std::printf(" (%.2f ms)\n", latency_ms);
+}
+
+// {"count", "p50", "p90", "p99", "max", "mean"} in ms, nearest-rank percentiles (core::Percentile:
+// each one a latency that occurred); all 0 when nothing arrived.
+nlohmann::json LatencyJson(const std::vector<double>& latencies_ms) {
+  const double mean_ms =
+      latencies_ms.empty() ? 0.0
+                           : std::accumulate(latencies_ms.begin(), latencies_ms.end(), 0.0) /
+                                 static_cast<double>(latencies_ms.size());
+  return {{"count", latencies_ms.size()},
+          {"p50", core::Percentile(latencies_ms, 0.50)},
+          {"p90", core::Percentile(latencies_ms, 0.90)},
+          {"p99", core::Percentile(latencies_ms, 0.99)},
+          {"max", core::Percentile(latencies_ms, 1.0)},
+          {"mean", mean_ms}};
 }
 
 }  // namespace
@@ -112,10 +128,10 @@ int RunEcho(int argc, char** argv) {
     if (!quiet) PrintSample(s, latency_ms);
   }
   std::fflush(stdout);
-  const daemon::LatencySummary latency = daemon::Summarize(latencies_ms);
   if (!json) {
     std::fprintf(stderr, "longmap echo: %lld samples on %s, latency p50 %.2f ms p99 %.2f ms\n",
-                 static_cast<long long>(received), topic.c_str(), latency.p50_ms, latency.p99_ms);
+                 static_cast<long long>(received), topic.c_str(),
+                 core::Percentile(latencies_ms, 0.50), core::Percentile(latencies_ms, 0.99));
   } else {
     nlohmann::json summary = {{"command", "echo"},
                               {"topic", topic},
@@ -123,7 +139,7 @@ int RunEcho(int argc, char** argv) {
                               {"received", received},
                               {"frame_id", frame_id},
                               {"duration_s", core::NsToSeconds(last_ns - first_ns)},
-                              {"latency_ms", daemon::ToJson(latency)}};
+                              {"latency_ms", LatencyJson(latencies_ms)}};
     if (frames_dropped >= 0) summary["frames_dropped"] = frames_dropped;
     if (type == dds::TopicType::kOdometry) {
       // The last sample's 1-sigma, ROS order: x y z (m), roll pitch yaw axes (rad).

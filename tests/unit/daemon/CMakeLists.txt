@@ -7,9 +7,6 @@ longmap_add_test(daemon_core_test
   LIBS longmap::daemon_core longmap_vio_synthetic)
 target_compile_definitions(daemon_core_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-longmap_add_test(daemon_dds_test dds_io_test.cc LIBS longmap::dds)
-target_compile_definitions(daemon_dds_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
 # Registered by hand (not longmap_add_test) for the RESOURCE_LOCK.
 add_executable(daemon_ipc_test ipc_test.cc)
 target_link_libraries(daemon_ipc_test PRIVATE longmap_testing GTest::gtest_main longmap::daemon

@@ -1,4 +1,4 @@
-#include "daemon/dds/dds_io.h"
+#include "ros_dds/dds_io.h"
 
 #include <cstdlib>
 #include <thread>
