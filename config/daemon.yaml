@@ -1,7 +1,7 @@
 # longmapd's configuration (daemon/daemon_options.h documents every key; unknown keys are
 # errors). Values below are the defaults unless marked. Relative paths are relative to this file.
 
-# The sensor source (drivers/replay/source_config.h: an ASL folder, a ROS1 bag or live devices).
+# The sensor source (drivers/source_config.h: an ASL folder, a ROS1 bag or live devices).
 # Required unless `longmapd --replay DATASET` is given.
 source: ""
 # Localization map from `longmap export-loc`; "" runs VIO only. --map overrides.

@@ -13,7 +13,7 @@ longmap_add_library(daemon
   SOURCES ipc.cc notifier.cc sensor_publisher.cc vio_worker.cc localization_worker.cc
           output_worker.cc pipeline.cc map_loader.cc
   DEPS longmap::daemon_core longmap::ros_dds longmap::drivers longmap::drivers_replay
-       longmap::drivers_record longmap::eval longmap::io iceoryx_posh::iceoryx_posh
+       longmap::drivers_factory longmap::eval longmap::io iceoryx_posh::iceoryx_posh
        PkgConfig::SYSTEMD)
 
 add_executable(longmapd main.cc)

@@ -110,7 +110,7 @@ struct WatchdogOptions {
 
 struct DaemonOptions {
   std::string config_path;   // the file it was read from ("" for defaults), for messages
-  std::string source;        // sensor source config (drivers/replay/source_config.h); relative
+  std::string source;        // sensor source config (drivers/source_config.h); relative
                              // to the config file; --replay replaces it
   std::string replay;        // ASL dataset folder to replay (--replay)
   double replay_rate = 1.0;  // replay speed (--rate); 0 = as fast as the pipeline takes it

@@ -39,9 +39,9 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
     p->rig_ = p->replay_->data().rig();
     p->block_ = options.replay_rate == 0.0;
   } else {
-    LONGMAP_ASSIGN_OR_RETURN(const drivers::replay::SourceConfig config,
-                             drivers::replay::ReadSourceConfig(options.source));
-    LONGMAP_ASSIGN_OR_RETURN(p->opened_, drivers::replay::OpenSource(config));
+    LONGMAP_ASSIGN_OR_RETURN(const drivers::SourceConfig config,
+                             drivers::ReadSourceConfig(options.source));
+    LONGMAP_ASSIGN_OR_RETURN(p->opened_, drivers::OpenSource(config));
     p->source_ = &p->opened_->source();
     p->replay_ = nullptr;
     p->rig_ = p->opened_->rig();

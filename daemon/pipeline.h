@@ -19,7 +19,7 @@
 #include "daemon/localization_stage.h"
 #include "daemon/notifier.h"
 #include "daemon/pipeline_stats.h"
-#include "drivers/replay/source_config.h"
+#include "drivers/source_config.h"
 #include "shared/io/trajectory.h"
 
 namespace longmap::daemon {
@@ -68,7 +68,7 @@ class Pipeline {
 
   DaemonOptions options_;
   PipelineStats stats_;
-  std::unique_ptr<drivers::replay::OpenedSource> opened_;  // a source config
+  std::unique_ptr<drivers::OpenedSource> opened_;  // a source config
   std::unique_ptr<drivers::replay::ReplaySource> replay_;  // --replay
   std::optional<io::Trajectory> ground_truth_;
   std::optional<core::SE3> T_W_G_ground_truth_;  // of the map loaded at start (evaluation only)

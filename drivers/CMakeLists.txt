@@ -1,6 +1,7 @@
 # drivers/: sensor sources behind one interface (sensor_source.h). The hardware-free core (clock
 # mapping, IMU merging, frame synchronization) is longmap_drivers; each backend is its own
-# library so a consumer links only the system libraries it uses.
+# library so a consumer links only the system libraries it uses; longmap_drivers_factory (below)
+# builds any of them from a config.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
 
@@ -22,3 +23,11 @@ longmap_add_library(drivers_usb_imu
 
 add_subdirectory(replay)  # ASL / ROS1-bag replay and the recorder
 add_subdirectory(sim)  # the simulator as a live source
+
+# The drivers' front, above every backend: the source factory (config -> source, source_config.h)
+# and device discovery (devices.h). longmapd and the robot-side commands of `longmap` (record,
+# devices) reach the backends through it.
+longmap_add_library(drivers_factory
+  SOURCES source_config.cc devices.cc
+  DEPS longmap::drivers_replay longmap::drivers_v4l2 longmap::drivers_usb_imu longmap::drivers_sim
+       longmap::io)

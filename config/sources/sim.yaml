@@ -1,4 +1,4 @@
-# The simulator as a live source (drivers/sim; keys: drivers/replay/source_config.h): session 0 of
+# The simulator as a live source (drivers/sim; keys: drivers/source_config.h): session 0 of
 # the default 4-session city of `longmap sim city --seed 1`, rendered while it plays, on the sim
 # rig (config/sensors/sim.yaml). For longmapd's `source:` key or `longmap record --source`.
 source: sim

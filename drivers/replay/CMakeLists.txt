@@ -1,6 +1,6 @@
 # drivers/replay: ASL-folder and ROS1-bag replay as a SensorSource (longmap_drivers_replay), and
-# the recorder behind `longmap record` (longmap_drivers_record: the dataset-writing sink and the
-# source config that builds any source, live ones included).
+# the recorder behind `longmap record` (longmap_drivers_record: the dataset-writing sink; the
+# source it records comes from the source factory, ../source_config.h).
 
 # ROS1 bags through Debian's librosbag-storage-dev (../shared/reference/rosbag.md). Its
 # rosbag_storage.pc names pluginlib, which has no .pc file, and bag.h includes the ROS 2
@@ -47,7 +47,4 @@ target_link_libraries(longmap_drivers_replay PRIVATE longmap_rosbag_storage)
 # one file that includes them is built as C++17 (the last -std flag wins).
 set_source_files_properties(rosbag_reader.cc PROPERTIES COMPILE_OPTIONS "-std=gnu++17")
 
-longmap_add_library(drivers_record
-  SOURCES dataset_recorder.cc source_config.cc
-  DEPS longmap::drivers_replay longmap::drivers_v4l2 longmap::drivers_usb_imu longmap::drivers_sim
-       longmap::io)
+longmap_add_library(drivers_record SOURCES dataset_recorder.cc DEPS longmap::drivers longmap::io)

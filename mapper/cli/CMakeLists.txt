@@ -31,7 +31,7 @@ add_executable(longmap
   summarize.cc
   train_projection.cc)
 target_link_libraries(longmap PRIVATE
-  longmap::core longmap::ros_dds longmap::drivers_record longmap::eval
+  longmap::core longmap::ros_dds longmap::drivers_factory longmap::drivers_record longmap::eval
   longmap::features longmap::io longmap::loc longmap::map longmap::mapper longmap::sim
   longmap_synthetic_vi_map CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_source_files_properties(export_loc.cc PROPERTIES COMPILE_DEFINITIONS

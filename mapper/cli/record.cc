@@ -10,7 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "drivers/replay/dataset_recorder.h"
-#include "drivers/replay/source_config.h"
+#include "drivers/source_config.h"
 #include "mapper/cli/command.h"
 #include "shared/core/log.h"
 
@@ -18,7 +18,7 @@ namespace longmap::cli {
 namespace {
 
 using drivers::replay::DatasetRecorder;
-using drivers::replay::OpenedSource;
+using drivers::OpenedSource;
 using drivers::replay::RecorderStats;
 
 nlohmann::json StreamJson(const drivers::StreamStatus& s) {
@@ -50,7 +50,7 @@ int RunRecord(int argc, char** argv) {
                "data.csv, imu0/data.csv, sensor.yaml calibrations). The source config names the "
                "source: live (V4L2 cameras + ZR300 motion module), asl or rosbag replay, or sim (the "
                "simulated city, drivers/sim); see "
-               "drivers/replay/source_config.h for its keys. Runs until the data ends, "
+               "drivers/source_config.h for its keys. Runs until the data ends, "
                "--duration-s is reached, or Ctrl-C; reports drops.",
                "longmap record"};
   std::string config_path;
@@ -73,10 +73,10 @@ int RunRecord(int argc, char** argv) {
   }
   if (!(duration_s >= 0.0)) return Fail("record", "--duration-s must be >= 0");
 
-  const core::Expected<drivers::replay::SourceConfig> config =
-      drivers::replay::ReadSourceConfig(config_path);
+  const core::Expected<drivers::SourceConfig> config =
+      drivers::ReadSourceConfig(config_path);
   if (!config.ok()) return Fail("record", config.status().ToString());
-  core::Expected<std::unique_ptr<OpenedSource>> opened = drivers::replay::OpenSource(*config);
+  core::Expected<std::unique_ptr<OpenedSource>> opened = drivers::OpenSource(*config);
   if (!opened.ok()) return Fail("record", opened.status().ToString());
   OpenedSource& source = **opened;
   // A replay (or the simulator at rate 0) waits for the disk, so nothing is lost; a live device
@@ -175,7 +175,7 @@ int RunRecord(int argc, char** argv) {
     nlohmann::json summary = {
         {"command", "record"},
         {"out", out},
-        {"source", drivers::replay::SourceTypeName(config->type)},
+        {"source", drivers::SourceTypeName(config->type)},
         {"source_description", source.Describe()},
         {"images", stats.images},
         {"imu_samples", stats.imu_samples},

@@ -8,7 +8,7 @@ add_dependencies(map_cli_test longmap)
 longmap_add_test(sim_cli_test sim_cli_test.cc LIBS longmap::io nlohmann_json::nlohmann_json)
 add_dependencies(sim_cli_test longmap)
 longmap_add_test(record_replay_cli_test record_replay_cli_test.cc ../unit/drivers/replay_test_data.cc
-  LIBS longmap::drivers_record nlohmann_json::nlohmann_json)
+  LIBS longmap::drivers_v4l2 longmap::drivers_usb_imu longmap::io nlohmann_json::nlohmann_json)
 target_compile_definitions(record_replay_cli_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(record_replay_cli_test longmap)
 # longmapd end to end with its own iox-roudi: RESOURCE_LOCK "iceoryx" (tests/unit/daemon), and

@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/replay/source_config.h"
+#include "drivers/source_config.h"
 #include "shared/io/calibration.h"
 
-namespace longmap::drivers::replay {
+namespace longmap::drivers {
 namespace {
 
 const std::string kSensorsDir = std::string(LONGMAP_SOURCE_DIR) + "/config/sensors";
@@ -113,4 +113,4 @@ TEST(SensorConfigTest, SectionedFileRefusesASecondImuFile) {
 }
 
 }  // namespace
-}  // namespace longmap::drivers::replay
+}  // namespace longmap::drivers

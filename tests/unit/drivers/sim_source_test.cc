@@ -21,8 +21,8 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/replay/source_config.h"
 #include "drivers/sim/sim_source.h"
+#include "drivers/source_config.h"
 #include "shared/io/asl_dataset.h"
 #include "shared/sim/city_dataset.h"
 #include "shared/sim/sim_rig.h"
@@ -459,10 +459,10 @@ TEST_F(SimConfigTest, SimConfigParsesEveryKeyAndUsesTheDefaultsOtherwise) {
                                  "sim:\n  seed: 9\n  sessions: 3\n  session: 2\n"
                                  "  duration_s: 4\n  stereo: false\n  route: shared\n"
                                  "  appearance_change: 1\n  threads: 1\n");
-  const core::Expected<replay::SourceConfig> c = replay::ReadSourceConfig(path);
+  const core::Expected<SourceConfig> c = ReadSourceConfig(path);
   ASSERT_TRUE(c.ok()) << c.status().ToString();
-  EXPECT_EQ(c->type, replay::SourceType::kSim);
-  EXPECT_STREQ(replay::SourceTypeName(c->type), "sim");
+  EXPECT_EQ(c->type, SourceType::kSim);
+  EXPECT_STREQ(SourceTypeName(c->type), "sim");
   EXPECT_EQ(c->replay.rate, 0.5);
   EXPECT_EQ(c->replay.prefetch_frames, 3);
   EXPECT_EQ(c->sim.dataset.seed, 9u);
@@ -476,8 +476,8 @@ TEST_F(SimConfigTest, SimConfigParsesEveryKeyAndUsesTheDefaultsOtherwise) {
   EXPECT_EQ(c->sim.dataset.city.num_threads, 1);
   // (OpenSource on a sim config is run end to end by tests/integration/record_replay_cli_test.)
 
-  const core::Expected<replay::SourceConfig> d =
-      replay::ReadSourceConfig(Write("defaults.yaml", "source: sim\n"));
+  const core::Expected<SourceConfig> d =
+      ReadSourceConfig(Write("defaults.yaml", "source: sim\n"));
   ASSERT_TRUE(d.ok()) << d.status().ToString();
   EXPECT_EQ(d->replay.rate, 1.0);
   EXPECT_EQ(d->sim.dataset.seed, 1u);
@@ -490,12 +490,12 @@ TEST_F(SimConfigTest, SimConfigParsesEveryKeyAndUsesTheDefaultsOtherwise) {
 TEST_F(SimConfigTest, BadSimKeysFailNamingTheFileAndTheKey) {
   const std::string unknown =
       Write("unknown.yaml", "source: sim\nsim:\n  seed: 1\n  colour: red\n");
-  const core::Status s1 = replay::ReadSourceConfig(unknown).status();
+  const core::Status s1 = ReadSourceConfig(unknown).status();
   EXPECT_NE(s1.message().find(unknown), std::string::npos) << s1.ToString();
   EXPECT_NE(s1.message().find("sim.colour"), std::string::npos) << s1.ToString();
 
   const std::string route = Write("route.yaml", "source: sim\nsim:\n  route: sideways\n");
-  const core::Status s2 = replay::ReadSourceConfig(route).status();
+  const core::Status s2 = ReadSourceConfig(route).status();
   EXPECT_NE(s2.message().find(route), std::string::npos) << s2.ToString();
   EXPECT_NE(s2.message().find("sim.route' must be own or shared, got 'sideways'"),
             std::string::npos)
@@ -503,27 +503,27 @@ TEST_F(SimConfigTest, BadSimKeysFailNamingTheFileAndTheKey) {
 
   const std::string session =
       Write("session.yaml", "source: sim\nsim:\n  sessions: 2\n  session: 5\n");
-  const core::Status s3 = replay::ReadSourceConfig(session).status();
+  const core::Status s3 = ReadSourceConfig(session).status();
   EXPECT_NE(s3.message().find(session), std::string::npos) << s3.ToString();
   EXPECT_NE(s3.message().find("session must be in [0, sessions = 2), got 5"), std::string::npos)
       << s3.ToString();
 
   const std::string typed = Write("typed.yaml", "source: sim\nsim:\n  duration_s: long\n");
-  const core::Status s4 = replay::ReadSourceConfig(typed).status();
+  const core::Status s4 = ReadSourceConfig(typed).status();
   EXPECT_NE(s4.message().find("sim.duration_s' must be a number, got 'long'"), std::string::npos)
       << s4.ToString();
 
   // A live-only block is not a sim key.
   const std::string live = Write("live.yaml", "source: sim\nlive:\n  calibration: x.yaml\n");
-  const core::Status s5 = replay::ReadSourceConfig(live).status();
+  const core::Status s5 = ReadSourceConfig(live).status();
   EXPECT_NE(s5.message().find("live"), std::string::npos) << s5.ToString();
 }
 
 TEST_F(SimConfigTest, ShippedExampleConfigParses) {
-  const core::Expected<replay::SourceConfig> c =
-      replay::ReadSourceConfig(std::string(LONGMAP_SOURCE_DIR) + "/config/sources/sim.yaml");
+  const core::Expected<SourceConfig> c =
+      ReadSourceConfig(std::string(LONGMAP_SOURCE_DIR) + "/config/sources/sim.yaml");
   ASSERT_TRUE(c.ok()) << c.status().ToString();
-  EXPECT_EQ(c->type, replay::SourceType::kSim);
+  EXPECT_EQ(c->type, SourceType::kSim);
   EXPECT_TRUE(c->sim.Validate().ok());
 }
 

@@ -5,18 +5,18 @@
 
 #include <gtest/gtest.h>
 
-#include "drivers/replay/source_config.h"
+#include "drivers/source_config.h"
 #include "tests/testing/temp_dir_test.h"
 #include "tests/unit/drivers/replay_test_data.h"
 
-namespace longmap::drivers::replay {
+namespace longmap::drivers {
 namespace {
 
 using SourceConfigTest = longmap::testing::TempDirTest;
 
 TEST_F(SourceConfigTest, AslConfigResolvesItsPathAndOpensAReplayThatRuns) {
-  const testing::TestSession session = testing::MakeSession();
-  ASSERT_TRUE(testing::WriteAslSession((dir_ / "data").string(), session).ok());
+  const replay::testing::TestSession session = replay::testing::MakeSession();
+  ASSERT_TRUE(replay::testing::WriteAslSession((dir_ / "data").string(), session).ok());
   const std::string path =
       Write("asl.yaml", "source: asl\nreplay:\n  rate: 0\n  restamp_to_host: false\n"
                         "  prefetch_frames: 3\nasl:\n  path: data\n");
@@ -32,11 +32,11 @@ TEST_F(SourceConfigTest, AslConfigResolvesItsPathAndOpensAReplayThatRuns) {
   ASSERT_NE((*opened)->replay(), nullptr);
   EXPECT_EQ((*opened)->Describe(), "ASL folder " + (dir_ / "data").string() + " at rate 0");
   EXPECT_EQ((*opened)->rig().cameras.size(), 2u);
-  testing::CollectingSink sink;
+  replay::testing::CollectingSink sink;
   ASSERT_TRUE((*opened)->source().Start(&sink).ok());
   ASSERT_TRUE((*opened)->replay()->WaitUntilFinished(30 * core::kNsPerSecond));
   (*opened)->source().Stop();
-  EXPECT_EQ(sink.items(), testing::ExpectedStream(session));
+  EXPECT_EQ(sink.items(), replay::testing::ExpectedStream(session));
 }
 
 TEST_F(SourceConfigTest, UnknownKeyIsAnErrorWithFileLineAndKey) {
@@ -99,4 +99,4 @@ TEST_F(SourceConfigTest, LiveConfigTakesSizeAndRateFromTheCalibration) {
 }
 
 }  // namespace
-}  // namespace longmap::drivers::replay
+}  // namespace longmap::drivers

@@ -1,9 +1,11 @@
 #pragma once
 
-// The source config of `longmap record` (and of anything else that needs "a source named by a
-// yaml file"): which source, where its data or devices are, and the rig calibration. Keys are
-// strict (core::YamlOptionsReader): an unknown or ill-typed key is an error naming file, line and
-// key. Relative paths are relative to the config file's folder.
+// The drivers' source factory: a source config (which source, where its data or devices are, and
+// the rig calibration) in, an opened SensorSource out. It sits at drivers/ itself, above its
+// backends (replay/, sim/, v4l2/, usb_imu/), the one place that knows all of them: longmapd's
+// `source:`, `longmap record` and anything else that needs "a source named by a yaml file" go
+// through it. Keys are strict (core::YamlOptionsReader): an unknown or ill-typed key is an error
+// naming file, line and key. Relative paths are relative to the config file's folder.
 //
 //   source: asl                 # asl | rosbag | live | sim
 //   replay:                     # asl, rosbag and sim
@@ -68,7 +70,7 @@
 #include "shared/core/status.h"
 #include "shared/sensors/rig.h"
 
-namespace longmap::drivers::replay {
+namespace longmap::drivers {
 
 enum class SourceType { kAsl, kRosbag, kLive, kSim };
 const char* SourceTypeName(SourceType type);  // "asl", "rosbag", "live", "sim"
@@ -76,9 +78,9 @@ const char* SourceTypeName(SourceType type);  // "asl", "rosbag", "live", "sim"
 struct SourceConfig {
   std::string config_path;  // the file it was read from, for messages
   SourceType type = SourceType::kAsl;
-  ReplayOptions replay;
+  replay::ReplayOptions replay;
   std::string path;  // asl folder or bag file
-  RosbagTopics topics;
+  replay::RosbagTopics topics;
   std::string calibration;                       // rosbag and live
   std::string calibration_imu;                   // optional second file
   std::vector<v4l2::V4l2CameraOptions> cameras;  // live; camera_index from the rig label
@@ -96,7 +98,7 @@ class OpenedSource {
   virtual SensorSource& source() = 0;
   virtual const sensors::Rig& rig() const = 0;
   // The replay source, or null for live devices and the simulator.
-  virtual ReplaySource* replay() = 0;
+  virtual replay::ReplaySource* replay() = 0;
   // The simulator source, or null.
   virtual sim::SimSource* sim() { return nullptr; }
   // A source that ends by itself (replay, sim): true once it has delivered everything. Live
@@ -118,6 +120,6 @@ class OpenedSource {
 // device is not an error, see SensorSource::Start). `clock` is for replay pacing (null: the host's
 // CLOCK_MONOTONIC).
 core::Expected<std::unique_ptr<OpenedSource>> OpenSource(const SourceConfig& config,
-                                                         ReplayClock* clock = nullptr);
+                                                         replay::ReplayClock* clock = nullptr);
 
-}  // namespace longmap::drivers::replay
+}  // namespace longmap::drivers

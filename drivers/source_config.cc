@@ -1,4 +1,4 @@
-#include "drivers/replay/source_config.h"
+#include "drivers/source_config.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -11,7 +11,7 @@
 #include "shared/core/yaml_options.h"
 #include "shared/io/calibration.h"
 
-namespace longmap::drivers::replay {
+namespace longmap::drivers {
 namespace {
 
 namespace fs = std::filesystem;
@@ -198,11 +198,11 @@ namespace {
 
 class ReplayOpenedSource final : public OpenedSource {
  public:
-  ReplayOpenedSource(std::unique_ptr<ReplaySource> source, std::string description)
+  ReplayOpenedSource(std::unique_ptr<replay::ReplaySource> source, std::string description)
       : source_(std::move(source)), description_(std::move(description)) {}
   SensorSource& source() override { return *source_; }
   const sensors::Rig& rig() const override { return source_->data().rig(); }
-  ReplaySource* replay() override { return source_.get(); }
+  replay::ReplaySource* replay() override { return source_.get(); }
   bool finished() const override { return source_->finished(); }
   std::optional<core::TimeNs> SourceTimeNs(core::TimeNs stamp_ns) const override {
     return source_->RecordingTimeNs(stamp_ns);
@@ -211,7 +211,7 @@ class ReplayOpenedSource final : public OpenedSource {
   std::string Describe() const override { return description_; }
 
  private:
-  std::unique_ptr<ReplaySource> source_;
+  std::unique_ptr<replay::ReplaySource> source_;
   std::string description_;
 };
 
@@ -225,7 +225,7 @@ class LiveSource final : public OpenedSource, public SensorSource {
 
   SensorSource& source() override { return *this; }
   const sensors::Rig& rig() const override { return rig_; }
-  ReplaySource* replay() override { return nullptr; }
+  replay::ReplaySource* replay() override { return nullptr; }
   std::string Describe() const override { return description_; }
 
   core::Status Start(SensorSink* sink) override {
@@ -322,7 +322,7 @@ class SimOpenedSource final : public OpenedSource {
       : source_(std::move(source)), description_(std::move(description)) {}
   SensorSource& source() override { return *source_; }
   const sensors::Rig& rig() const override { return source_->frames().rig(); }
-  ReplaySource* replay() override { return nullptr; }
+  replay::ReplaySource* replay() override { return nullptr; }
   sim::SimSource* sim() override { return source_.get(); }
   bool finished() const override { return source_->finished(); }
   std::optional<core::TimeNs> SourceTimeNs(core::TimeNs stamp_ns) const override {
@@ -343,7 +343,7 @@ std::string RateText(double rate) {
 }
 
 core::Expected<std::unique_ptr<OpenedSource>> OpenSim(const SourceConfig& config,
-                                                      ReplayClock* clock) {
+                                                      replay::ReplayClock* clock) {
   core::Expected<std::unique_ptr<sim::CitySimFrames>> frames =
       sim::CitySimFrames::Create(config.sim);
   if (!frames.ok()) return frames.status().WithContext(config.config_path);
@@ -360,21 +360,21 @@ core::Expected<std::unique_ptr<OpenedSource>> OpenSim(const SourceConfig& config
 }  // namespace
 
 core::Expected<std::unique_ptr<OpenedSource>> OpenSource(const SourceConfig& config,
-                                                         ReplayClock* clock) {
+                                                         replay::ReplayClock* clock) {
   if (config.type == SourceType::kLive) return OpenLive(config);
   if (config.type == SourceType::kSim) return OpenSim(config, clock);
-  std::unique_ptr<ReplayData> data;
+  std::unique_ptr<replay::ReplayData> data;
   if (config.type == SourceType::kAsl) {
-    LONGMAP_ASSIGN_OR_RETURN(data, AslReplayData::Open(config.path));
+    LONGMAP_ASSIGN_OR_RETURN(data, replay::AslReplayData::Open(config.path));
   } else {
     LONGMAP_ASSIGN_OR_RETURN(sensors::Rig rig,
                              io::ReadRigCalibration(config.calibration, config.calibration_imu));
     LONGMAP_ASSIGN_OR_RETURN(data,
-                             RosbagReplayData::Open(config.path, config.topics, std::move(rig)));
+                             replay::RosbagReplayData::Open(config.path, config.topics, std::move(rig)));
   }
   const std::string description = data->Describe() + " at rate " + RateText(config.replay.rate);
   return std::unique_ptr<OpenedSource>(new ReplayOpenedSource(
-      std::make_unique<ReplaySource>(std::move(data), config.replay, clock), description));
+      std::make_unique<replay::ReplaySource>(std::move(data), config.replay, clock), description));
 }
 
-}  // namespace longmap::drivers::replay
+}  // namespace longmap::drivers
