@@ -33,8 +33,8 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
     drivers::replay::ReplayOptions replay;
     replay.rate = options.replay_rate;
     replay.restamp_to_host = true;  // latency is measured on the host clock
-    LONGMAP_RETURN_IF_ERROR(replay.Validate());
-    p->replay_ = std::make_unique<drivers::replay::ReplaySource>(std::move(data), replay);
+    LONGMAP_ASSIGN_OR_RETURN(p->replay_,
+                             drivers::replay::ReplaySource::Create(std::move(data), replay));
     p->source_ = p->replay_.get();
     p->rig_ = p->replay_->data().rig();
     p->block_ = options.replay_rate == 0.0;
@@ -73,7 +73,8 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
         std::make_unique<LocalizationWorker>(options, p->localization_stage_.get(), &p->stats_);
   }
   LONGMAP_ASSIGN_OR_RETURN(p->vio_, VioWorker::Create(options, p->rig_, p->block_, &p->stats_));
-  p->sensor_ = std::make_unique<SensorPublisher>(options, p->rig_, p->block_, &p->stats_);
+  LONGMAP_ASSIGN_OR_RETURN(p->sensor_,
+                           SensorPublisher::Create(options, p->rig_, p->block_, &p->stats_));
   return p;
 }
 

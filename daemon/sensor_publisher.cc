@@ -21,8 +21,16 @@ int64_t NowNs() { return core::MonotonicClock::Instance().NowNs(); }
 
 }  // namespace
 
+core::Expected<std::unique_ptr<SensorPublisher>> SensorPublisher::Create(
+    const DaemonOptions& options, const sensors::Rig& rig, bool block, PipelineStats* stats) {
+  LONGMAP_ASSIGN_OR_RETURN(drivers::FrameSynchronizer synchronizer,
+                           drivers::FrameSynchronizer::Create(SyncOptions(rig)));
+  return std::unique_ptr<SensorPublisher>(
+      new SensorPublisher(options, rig, block, stats, std::move(synchronizer)));
+}
+
 SensorPublisher::SensorPublisher(const DaemonOptions& options, const sensors::Rig& rig, bool block,
-                                 PipelineStats* stats)
+                                 PipelineStats* stats, drivers::FrameSynchronizer synchronizer)
     : thread_options_(options.threads.sensor),
       imu_batch_size_(options.queues.imu_batch_size),
       num_cameras_(std::min<int>(static_cast<int>(rig.cameras.size()), kMaxCameras)),
@@ -30,7 +38,7 @@ SensorPublisher::SensorPublisher(const DaemonOptions& options, const sensors::Ri
       frames_(Service(options.topics.iceoryx_service, kFramesInstance),
               MakePublisherOptions(block)),
       imu_(Service(options.topics.iceoryx_service, kImuInstance), MakePublisherOptions(block)),
-      synchronizer_(SyncOptions(rig)) {}
+      synchronizer_(std::move(synchronizer)) {}
 
 void SensorPublisher::ApplyThreadOptionsOnce() {
   const std::thread::id id = std::this_thread::get_id();

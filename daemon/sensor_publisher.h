@@ -18,15 +18,18 @@
 #include "daemon/topics.h"
 #include "drivers/frame_synchronizer.h"
 #include "drivers/sensor_source.h"
+#include "shared/core/status.h"
 #include "shared/sensors/rig.h"
 
 namespace longmap::daemon {
 
 class SensorPublisher final : public drivers::SensorSink {
  public:
-  // block: see MakePublisherOptions (replay at rate 0).
-  SensorPublisher(const DaemonOptions& options, const sensors::Rig& rig, bool block,
-                  PipelineStats* stats);
+  // block: see MakePublisherOptions (replay at rate 0). Fails when the rig's cameras cannot be
+  // bundled (drivers::FrameSynchronizerOptions::Validate).
+  static core::Expected<std::unique_ptr<SensorPublisher>> Create(const DaemonOptions& options,
+                                                                 const sensors::Rig& rig,
+                                                                 bool block, PipelineStats* stats);
 
   void OnCameraFrame(drivers::CameraFrame&& frame) override;
   void OnImu(const drivers::ImuMeasurement& measurement) override;
@@ -36,6 +39,9 @@ class SensorPublisher final : public drivers::SensorSink {
   bool Matched() const { return frames_.hasSubscribers() && imu_.hasSubscribers(); }
 
  private:
+  SensorPublisher(const DaemonOptions& options, const sensors::Rig& rig, bool block,
+                  PipelineStats* stats, drivers::FrameSynchronizer synchronizer);
+
   // The source's threads are its own: each gets threads.sensor on its first call.
   void ApplyThreadOptionsOnce();                           // mutex_ held
   void PublishImuBatch();                                  // mutex_ held

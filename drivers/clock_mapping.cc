@@ -68,9 +68,9 @@ core::Status ClockMapperOptions::Validate() const {
   return core::Status::Ok();
 }
 
-ClockMapper::ClockMapper(ClockMapperOptions options) : options_(options) {
-  const core::Status status = options_.Validate();
-  LONGMAP_CHECK(status.ok(), status.ToString());
+core::Expected<ClockMapper> ClockMapper::Create(ClockMapperOptions options) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  return ClockMapper(options);
 }
 
 namespace {

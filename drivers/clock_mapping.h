@@ -77,7 +77,8 @@ struct ClockMapperOptions {
 
 class ClockMapper {
  public:
-  explicit ClockMapper(ClockMapperOptions options = {});
+  // Fails on invalid options (the message names the field and its value).
+  static core::Expected<ClockMapper> Create(ClockMapperOptions options = {});
 
   // Adds one (device time, host arrival time) pair. Device times must increase; a decrease
   // restarts the fit. Returns true when this observation restarted the fit.
@@ -95,6 +96,8 @@ class ClockMapper {
   size_t hull_size() const { return hull_.size(); }
 
  private:
+  explicit ClockMapper(ClockMapperOptions options) : options_(options) {}
+
   struct Point {
     int64_t x;  // device ns
     int64_t y;  // host ns - device ns

@@ -25,9 +25,12 @@ core::Status FrameSynchronizerOptions::Validate() const {
   return core::Status::Ok();
 }
 
+core::Expected<FrameSynchronizer> FrameSynchronizer::Create(FrameSynchronizerOptions options) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  return FrameSynchronizer(options);
+}
+
 FrameSynchronizer::FrameSynchronizer(FrameSynchronizerOptions options) : options_(options) {
-  const core::Status status = options_.Validate();
-  LONGMAP_CHECK(status.ok(), status.ToString());
   Reset();
 }
 

@@ -43,7 +43,8 @@ struct FrameSynchronizerCounters {
 
 class FrameSynchronizer {
  public:
-  explicit FrameSynchronizer(FrameSynchronizerOptions options = {});
+  // Fails on invalid options (the message names the field and its value).
+  static core::Expected<FrameSynchronizer> Create(FrameSynchronizerOptions options = {});
 
   void Add(CameraFrame&& frame, std::vector<FrameBundle>* out);
   void Reset();
@@ -51,6 +52,8 @@ class FrameSynchronizer {
   const FrameSynchronizerCounters& counters() const { return counters_; }
 
  private:
+  explicit FrameSynchronizer(FrameSynchronizerOptions options);
+
   FrameSynchronizerOptions options_;
   std::vector<std::deque<CameraFrame>> buffers_;
   std::vector<core::TimeNs> last_t_ns_;

@@ -18,9 +18,9 @@ core::Status ImuMergerOptions::Validate() const {
   return core::Status::Ok();
 }
 
-ImuMerger::ImuMerger(ImuMergerOptions options) : options_(options) {
-  const core::Status status = options_.Validate();
-  LONGMAP_CHECK(status.ok(), status.ToString());
+core::Expected<ImuMerger> ImuMerger::Create(ImuMergerOptions options) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  return ImuMerger(options);
 }
 
 void ImuMerger::Reset() {

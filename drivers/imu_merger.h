@@ -42,7 +42,8 @@ struct ImuMergerCounters {
 
 class ImuMerger {
  public:
-  explicit ImuMerger(ImuMergerOptions options = {});
+  // Fails on invalid options (the message names the field and its value).
+  static core::Expected<ImuMerger> Create(ImuMergerOptions options = {});
 
   // Feeds one measurement; appends the samples it completed to *out, in time order.
   void Add(const ImuMeasurement& measurement, std::vector<sensors::ImuSample>* out);
@@ -52,6 +53,8 @@ class ImuMerger {
   size_t pending_gyro() const { return gyro_.size(); }
 
  private:
+  explicit ImuMerger(ImuMergerOptions options) : options_(options) {}
+
   struct Stamped {
     core::TimeNs t_ns;
     Eigen::Vector3d value;

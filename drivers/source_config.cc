@@ -351,10 +351,12 @@ core::Expected<std::unique_ptr<OpenedSource>> OpenSim(const SourceConfig& config
   options.rate = config.replay.rate;
   options.restamp_to_host = config.replay.restamp_to_host;
   options.render_ahead_frames = config.replay.prefetch_frames;
-  LONGMAP_RETURN_IF_ERROR(options.Validate().WithContext(config.config_path));
   const std::string description = (*frames)->Describe() + " at rate " + RateText(options.rate);
-  return std::unique_ptr<OpenedSource>(new SimOpenedSource(
-      std::make_unique<sim::SimSource>(std::move(*frames), options, clock), description));
+  core::Expected<std::unique_ptr<sim::SimSource>> source =
+      sim::SimSource::Create(std::move(*frames), options, clock);
+  if (!source.ok()) return source.status().WithContext(config.config_path);
+  return std::unique_ptr<OpenedSource>(
+      new SimOpenedSource(std::move(source).value(), description));
 }
 
 }  // namespace
@@ -373,8 +375,11 @@ core::Expected<std::unique_ptr<OpenedSource>> OpenSource(const SourceConfig& con
                              replay::RosbagReplayData::Open(config.path, config.topics, std::move(rig)));
   }
   const std::string description = data->Describe() + " at rate " + RateText(config.replay.rate);
-  return std::unique_ptr<OpenedSource>(new ReplayOpenedSource(
-      std::make_unique<replay::ReplaySource>(std::move(data), config.replay, clock), description));
+  core::Expected<std::unique_ptr<replay::ReplaySource>> source =
+      replay::ReplaySource::Create(std::move(data), config.replay, clock);
+  if (!source.ok()) return source.status().WithContext(config.config_path);
+  return std::unique_ptr<OpenedSource>(
+      new ReplayOpenedSource(std::move(source).value(), description));
 }
 
 }  // namespace longmap::drivers

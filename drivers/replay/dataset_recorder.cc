@@ -32,14 +32,16 @@ uint64_t RecorderStats::total_drops() const {
 core::Expected<std::unique_ptr<DatasetRecorder>> DatasetRecorder::Create(
     const std::string& root, const sensors::Rig& rig, const RecorderOptions& options) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
+  LONGMAP_ASSIGN_OR_RETURN(ImuMerger merger, ImuMerger::Create(options.imu_merger));
   LONGMAP_ASSIGN_OR_RETURN(io::AslDatasetWriter writer,
                            io::AslDatasetWriter::Create(root, rig, options.writer));
-  return std::unique_ptr<DatasetRecorder>(new DatasetRecorder(std::move(writer), rig, options));
+  return std::unique_ptr<DatasetRecorder>(
+      new DatasetRecorder(std::move(writer), rig, options, std::move(merger)));
 }
 
 DatasetRecorder::DatasetRecorder(io::AslDatasetWriter writer, const sensors::Rig& rig,
-                                 const RecorderOptions& options)
-    : writer_(std::move(writer)), options_(options), merger_(options.imu_merger) {
+                                 const RecorderOptions& options, ImuMerger merger)
+    : writer_(std::move(writer)), options_(options), merger_(std::move(merger)) {
   for (const sensors::RigCamera& camera : rig.cameras) {
     sizes_.emplace_back(camera.camera.width(), camera.camera.height());
   }

@@ -95,7 +95,7 @@ class DatasetRecorder final : public SensorSink {
   using Item = std::variant<QueuedImage, sensors::ImuSample>;
 
   DatasetRecorder(io::AslDatasetWriter writer, const sensors::Rig& rig,
-                  const RecorderOptions& options);
+                  const RecorderOptions& options, ImuMerger merger);
   // Under mutex_: the duration window; true if t_ns is inside it.
   bool InsideDuration(core::TimeNs t_ns);
   // Under `lock`: waits for room or counts a drop; false if the datum is dropped.

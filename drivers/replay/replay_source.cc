@@ -33,14 +33,18 @@ core::Status ReplayOptions::Validate() const {
   return {};
 }
 
+core::Expected<std::unique_ptr<ReplaySource>> ReplaySource::Create(
+    std::unique_ptr<ReplayData> data, ReplayOptions options, ReplayClock* clock) {
+  LONGMAP_CHECK(data != nullptr, "ReplaySource needs data");
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<ReplaySource>(new ReplaySource(std::move(data), options, clock));
+}
+
 ReplaySource::ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions options,
                            ReplayClock* clock)
-    : PlaybackSource(data != nullptr ? data->rig() : sensors::Rig{}, "replay", Pacing(options), clock),
+    : PlaybackSource(data->rig(), "replay", Pacing(options), clock),
       data_(std::move(data)),
       options_(options) {
-  LONGMAP_CHECK(data_ != nullptr, "ReplaySource needs data");
-  const core::Status valid = options_.Validate();
-  LONGMAP_CHECK(valid.ok(), valid.ToString());
   const size_t n = data_->num_cameras();
   LONGMAP_CHECK(n == data_->rig().cameras.size(), "replay data and rig disagree on the cameras");
   loaded_.resize(n);

@@ -54,10 +54,11 @@ struct ReplayTiming : DeliveryTiming {
 
 class ReplaySource final : public PlaybackSource {
  public:
-  // `clock` (not owned, may be null for CLOCK_MONOTONIC) must outlive the source. The options
-  // must be valid (LONGMAP_CHECK: validate them at the boundary).
-  ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions options,
-               ReplayClock* clock = nullptr);
+  // `clock` (not owned, may be null for CLOCK_MONOTONIC) must outlive the source. Fails on invalid
+  // options (the message names the field and its value); `data` must not be null.
+  static core::Expected<std::unique_ptr<ReplaySource>> Create(std::unique_ptr<ReplayData> data,
+                                                              ReplayOptions options,
+                                                              ReplayClock* clock = nullptr);
   ~ReplaySource() override;
 
   // The recording time of a delivered stamp and back; nullopt before the first publication.
@@ -69,6 +70,8 @@ class ReplaySource final : public PlaybackSource {
   const ReplayOptions& options() const { return options_; }
 
  private:
+  ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions options, ReplayClock* clock);
+
   struct Loaded {
     size_t index = 0;
     core::Expected<ReplayImage> image = core::NotFound("not loaded");

@@ -36,15 +36,19 @@ core::Status SimSourceOptions::Validate() const {
   return {};
 }
 
+core::Expected<std::unique_ptr<SimSource>> SimSource::Create(std::unique_ptr<SimFrames> frames,
+                                                             SimSourceOptions options,
+                                                             replay::ReplayClock* clock) {
+  LONGMAP_CHECK(frames != nullptr, "SimSource needs frames");
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<SimSource>(new SimSource(std::move(frames), options, clock));
+}
+
 SimSource::SimSource(std::unique_ptr<SimFrames> frames, SimSourceOptions options,
                      replay::ReplayClock* clock)
-    : PlaybackSource(frames != nullptr ? frames->rig() : sensors::Rig{}, "sim", Pacing(options), clock),
+    : PlaybackSource(frames->rig(), "sim", Pacing(options), clock),
       frames_(std::move(frames)),
-      options_(options) {
-  LONGMAP_CHECK(frames_ != nullptr, "SimSource needs frames");
-  const core::Status valid = options_.Validate();
-  LONGMAP_CHECK(valid.ok(), valid.ToString());
-}
+      options_(options) {}
 
 SimSource::~SimSource() { Stop(); }
 

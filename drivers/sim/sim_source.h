@@ -69,10 +69,11 @@ struct SimTiming : replay::DeliveryTiming {
 
 class SimSource final : public replay::PlaybackSource {
  public:
-  // `clock` (not owned, null: CLOCK_MONOTONIC) must outlive the source. The options must be
-  // valid (LONGMAP_CHECK: validate them at the boundary).
-  SimSource(std::unique_ptr<SimFrames> frames, SimSourceOptions options,
-            replay::ReplayClock* clock = nullptr);
+  // `clock` (not owned, null: CLOCK_MONOTONIC) must outlive the source. Fails on invalid options
+  // (the message names the field and its value); `frames` must not be null.
+  static core::Expected<std::unique_ptr<SimSource>> Create(std::unique_ptr<SimFrames> frames,
+                                                           SimSourceOptions options,
+                                                           replay::ReplayClock* clock = nullptr);
   ~SimSource() override;
 
   // The session time of a delivered stamp and back; nullopt before the first publication.
@@ -84,6 +85,9 @@ class SimSource final : public replay::PlaybackSource {
   const SimSourceOptions& options() const { return options_; }
 
  private:
+  SimSource(std::unique_ptr<SimFrames> frames, SimSourceOptions options,
+            replay::ReplayClock* clock);
+
   struct Rendered {
     size_t index = 0;
     std::vector<cv::Mat> images;  // one per camera

@@ -40,9 +40,9 @@ core::Status FisheyeMatcherOptions::Validate() const {
   return core::Status::Ok();
 }
 
-FisheyeEventMatcher::FisheyeEventMatcher(FisheyeMatcherOptions options) : options_(options) {
-  const core::Status status = options_.Validate();
-  LONGMAP_CHECK(status.ok(), status.ToString());
+core::Expected<FisheyeEventMatcher> FisheyeEventMatcher::Create(FisheyeMatcherOptions options) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  return FisheyeEventMatcher(options);
 }
 
 void FisheyeEventMatcher::AddEvent(const TimestampEvent& event) {

@@ -40,7 +40,8 @@ struct FisheyeMatcherOptions {
 
 class FisheyeEventMatcher {
  public:
-  explicit FisheyeEventMatcher(FisheyeMatcherOptions options = {});
+  // Fails on invalid options (the message names the field and its value).
+  static core::Expected<FisheyeEventMatcher> Create(FisheyeMatcherOptions options = {});
 
   void AddEvent(const TimestampEvent& event);  // keeps kFisheyeCamera events only
   // The event's host time for a frame with embedded counter `counter4` and V4L2 time
@@ -52,6 +53,8 @@ class FisheyeEventMatcher {
   uint64_t unmatched() const { return unmatched_; }
 
  private:
+  explicit FisheyeEventMatcher(FisheyeMatcherOptions options) : options_(options) {}
+
   FisheyeMatcherOptions options_;
   std::deque<TimestampEvent> events_;
   std::optional<double> latency_ns_;

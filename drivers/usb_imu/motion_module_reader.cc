@@ -63,16 +63,23 @@ core::Status MotionModuleOptions::Validate() const {
   return clock.Validate();
 }
 
+core::Expected<std::unique_ptr<MotionModuleReader>> MotionModuleReader::Create(
+    MotionModuleOptions options, MotionModuleEnvironment environment, SensorSink* sink) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  LONGMAP_ASSIGN_OR_RETURN(ClockMapper clock, ClockMapper::Create(options.clock));
+  return std::unique_ptr<MotionModuleReader>(new MotionModuleReader(
+      std::move(options), std::move(environment), sink, std::move(clock)));
+}
+
 MotionModuleReader::MotionModuleReader(MotionModuleOptions options,
-                                       MotionModuleEnvironment environment, SensorSink* sink)
+                                       MotionModuleEnvironment environment, SensorSink* sink,
+                                       ClockMapper clock)
     : options_(std::move(options)),
       env_(std::move(environment)),
       sink_(sink),
       ticks_(kNumMotionSources, WrapUnwrapper(32)),
       counters_(kNumMotionSources, WrapUnwrapper(12)),
-      clock_(options_.clock) {
-  const core::Status status = options_.Validate();
-  LONGMAP_CHECK(status.ok(), status.ToString());
+      clock_(std::move(clock)) {
   LONGMAP_CHECK(env_.usb != nullptr && env_.clock != nullptr && sink_ != nullptr,
                 "MotionModuleReader needs a USB backend, a clock and a sink");
 }

@@ -100,9 +100,10 @@ struct MotionModuleEnvironment {
 class MotionModuleReader {
  public:
   // `sink` receives accel and gyro measurements (one part set each) and timestamp events on the
-  // thread that calls RunOnce.
-  MotionModuleReader(MotionModuleOptions options, MotionModuleEnvironment environment,
-                     SensorSink* sink);
+  // thread that calls RunOnce. Fails on invalid options; the environment's pointers and the sink
+  // must be set and outlive the reader (LONGMAP_CHECK: a programming error).
+  static core::Expected<std::unique_ptr<MotionModuleReader>> Create(
+      MotionModuleOptions options, MotionModuleEnvironment environment, SensorSink* sink);
   ~MotionModuleReader();
   MotionModuleReader(const MotionModuleReader&) = delete;
   MotionModuleReader& operator=(const MotionModuleReader&) = delete;
@@ -121,6 +122,9 @@ class MotionModuleReader {
   std::string firmware_version() const;
 
  private:
+  MotionModuleReader(MotionModuleOptions options, MotionModuleEnvironment environment,
+                     SensorSink* sink, ClockMapper clock);
+
   enum class State { kClosed, kStreaming, kLost };
   struct Slot {
     std::unique_ptr<UsbTransfer> transfer;

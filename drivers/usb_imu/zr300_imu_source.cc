@@ -20,12 +20,11 @@ core::Status Zr300ImuSource::Start(SensorSink* sink) {
   if (env_.usb == nullptr || env_.clock == nullptr) {
     return core::InvalidArgument("Zr300ImuSource: environment needs a USB backend and a clock");
   }
-  LONGMAP_RETURN_IF_ERROR(options_.Validate());
   MotionModuleEnvironment env = env_;
   if (!env.sleep) env.sleep = [this](core::TimeNs d) { InterruptibleSleep(d); };
+  LONGMAP_ASSIGN_OR_RETURN(reader_, MotionModuleReader::Create(options_, env, sink));
   sink_ = sink;
   stop_ = false;
-  reader_ = std::make_unique<MotionModuleReader>(options_, env, sink);
   thread_ = std::thread(&Zr300ImuSource::Run, this);
   running_ = true;
   return core::Status::Ok();

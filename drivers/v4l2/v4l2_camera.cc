@@ -118,10 +118,14 @@ core::Expected<V4l2NodeInfo> ProbeVideoNode(V4l2Syscalls& sys, const std::string
   return info;
 }
 
+core::Expected<std::unique_ptr<V4l2Camera>> V4l2Camera::Create(V4l2CameraOptions options,
+                                                              V4l2Environment environment) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<V4l2Camera>(new V4l2Camera(std::move(options), std::move(environment)));
+}
+
 V4l2Camera::V4l2Camera(V4l2CameraOptions options, V4l2Environment environment)
     : options_(std::move(options)), env_(std::move(environment)) {
-  const core::Status status = options_.Validate();
-  LONGMAP_CHECK(status.ok(), status.ToString());
   LONGMAP_CHECK(env_.syscalls != nullptr && env_.clock != nullptr,
                 "V4l2Camera needs a syscall layer and a clock");
 }

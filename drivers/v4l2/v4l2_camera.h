@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -120,8 +121,11 @@ class V4l2Camera {
  public:
   using FrameCallback = std::function<void(CameraFrame&&)>;
 
-  // Options must be valid (LONGMAP_CHECK); environment pointers must outlive the camera.
-  V4l2Camera(V4l2CameraOptions options, V4l2Environment environment);
+  // Fails on invalid options (the message names the field and its value). The environment's
+  // pointers must be set and outlive the camera (LONGMAP_CHECK: a programming error). Nothing is
+  // opened here: the first Step opens the device.
+  static core::Expected<std::unique_ptr<V4l2Camera>> Create(V4l2CameraOptions options,
+                                                            V4l2Environment environment);
   ~V4l2Camera();
   V4l2Camera(const V4l2Camera&) = delete;
   V4l2Camera& operator=(const V4l2Camera&) = delete;
@@ -139,6 +143,8 @@ class V4l2Camera {
   const V4l2Format& format() const { return format_; }
 
  private:
+  V4l2Camera(V4l2CameraOptions options, V4l2Environment environment);
+
   enum class State { kClosed, kStreaming, kLost };
   struct Buffer {
     void* data = nullptr;

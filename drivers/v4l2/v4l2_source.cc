@@ -20,20 +20,20 @@ core::Status V4l2CameraSource::Start(SensorSink* sink) {
   if (options_.empty()) return core::InvalidArgument("V4l2CameraSource: no cameras configured");
   std::set<std::string> labels;
   for (const V4l2CameraOptions& o : options_) {
-    LONGMAP_RETURN_IF_ERROR(o.Validate());
     if (!labels.insert(o.label).second) {
       return core::InvalidArgument("V4l2CameraSource: camera label '" + o.label + "' used twice");
     }
   }
-  sink_ = sink;
-  stop_ = false;
-  workers_.clear();
+  std::vector<std::unique_ptr<Worker>> workers;
   for (const V4l2CameraOptions& o : options_) {
     auto worker = std::make_unique<Worker>();
-    worker->camera = std::make_unique<V4l2Camera>(o, env_);
+    LONGMAP_ASSIGN_OR_RETURN(worker->camera, V4l2Camera::Create(o, env_));
     worker->snapshot = worker->camera->Status();
-    workers_.push_back(std::move(worker));
+    workers.push_back(std::move(worker));
   }
+  sink_ = sink;
+  stop_ = false;
+  workers_ = std::move(workers);
   for (auto& worker : workers_)
     worker->thread = std::thread(&V4l2CameraSource::Run, this, worker.get());
   running_ = true;

@@ -56,7 +56,8 @@ PairAlignment AlignPair(const map::Map& map, const loop_closure::PlaceDatabase& 
       estimates.push_back(estimate);
     }
   }
-  const TransformRansacResult ransac = EstimateTransformRansac(estimates, options.ransac);
+  // The callers validated the options, so the RANSAC cannot refuse them.
+  const TransformRansacResult ransac = EstimateTransformRansac(estimates, options.ransac).value();
   pair.ransac_inliers = static_cast<int>(ransac.inliers.size());
   pair.inlier_ratio = ransac.inlier_ratio;
   pair.accepted = ransac.accepted && pair.localized_frames >= options.min_localized_frames;
@@ -67,11 +68,12 @@ PairAlignment AlignPair(const map::Map& map, const loop_closure::PlaceDatabase& 
 
 }  // namespace
 
-PairAlignment AlignMissionToDatabase(const map::Map& map, const loop_closure::PlaceDatabase& database,
-                                     const map::MissionId& database_mission,
-                                     const map::MissionId& query_mission,
-                                     const MissionAlignmentOptions& options) {
-  LONGMAP_CHECK(options.Validate().ok(), options.Validate().ToString());
+core::Expected<PairAlignment> AlignMissionToDatabase(const map::Map& map,
+                                                     const loop_closure::PlaceDatabase& database,
+                                                     const map::MissionId& database_mission,
+                                                     const map::MissionId& query_mission,
+                                                     const MissionAlignmentOptions& options) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
   return AlignPair(map, database, database_mission, query_mission, options, nullptr);
 }
 

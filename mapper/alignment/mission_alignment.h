@@ -60,10 +60,12 @@ struct PairAlignment {
 };
 
 // Localizes `query_mission` against `database` (built from known missions) and estimates its T_G_M.
-PairAlignment AlignMissionToDatabase(const map::Map& map, const loop_closure::PlaceDatabase& database,
-                                     const map::MissionId& database_mission,
-                                     const map::MissionId& query_mission,
-                                     const MissionAlignmentOptions& options);
+// Fails on invalid options.
+core::Expected<PairAlignment> AlignMissionToDatabase(const map::Map& map,
+                                                     const loop_closure::PlaceDatabase& database,
+                                                     const map::MissionId& database_mission,
+                                                     const map::MissionId& query_mission,
+                                                     const MissionAlignmentOptions& options);
 
 struct MissionAlignmentReport {
   std::vector<map::MissionId> known_before;  // base frame known on entry, or the chosen reference

@@ -110,9 +110,9 @@ core::SE3 ProjectToYaw(const core::SE3& T) {
   return core::SE3(core::RotationZ(core::YawOf(T.R())), T.t());
 }
 
-TransformRansacResult EstimateTransformRansac(std::span<const TransformEstimate> estimates,
-                                              const TransformRansacOptions& options) {
-  LONGMAP_CHECK(options.Validate().ok(), options.Validate().ToString());
+core::Expected<TransformRansacResult> EstimateTransformRansac(
+    std::span<const TransformEstimate> estimates, const TransformRansacOptions& options) {
+  LONGMAP_RETURN_IF_ERROR(options.Validate());
   TransformRansacResult result;
   if (estimates.empty()) return result;
   auto hypothesis = [&](size_t i) {

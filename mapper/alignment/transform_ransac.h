@@ -58,9 +58,9 @@ struct TransformRansacResult {
   int hypotheses = 0;
 };
 
-// `options` must be valid (LONGMAP_CHECK).
-TransformRansacResult EstimateTransformRansac(std::span<const TransformEstimate> estimates,
-                                              const TransformRansacOptions& options);
+// Fails on invalid options (the message names the field and its value).
+core::Expected<TransformRansacResult> EstimateTransformRansac(
+    std::span<const TransformEstimate> estimates, const TransformRansacOptions& options);
 
 // The yaw-and-translation part of T: rotation RotationZ(YawOf(R)), same translation.
 core::SE3 ProjectToYaw(const core::SE3& T);

@@ -62,7 +62,9 @@ TEST(ClockMapperTest, SubTenthMillisecondUnderHeavyTailedJitterSkewAndWraps) {
   constexpr double kSkew = 50e-6;
   const int64_t host0_ns = 5'000'000'000'000;                    // host uptime at device tick 0
   const int64_t start_ticks = (int64_t{1} << 32) - 320'000'000;  // first wrap after 10 s
-  ClockMapper mapper;
+  core::Expected<ClockMapper> created = ClockMapper::Create();
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  ClockMapper& mapper = *created;
   WrapUnwrapper unwrap(32);
   JitterModel jitter;
   std::mt19937_64 rng(7);
@@ -114,7 +116,9 @@ TEST(ClockMapperTest, SubTenthMillisecondUnderHeavyTailedJitterSkewAndWraps) {
 }
 
 TEST(ClockMapperTest, RestartsWhenTheDeviceClockJumps) {
-  ClockMapper mapper;
+  core::Expected<ClockMapper> created = ClockMapper::Create();
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  ClockMapper& mapper = *created;
   const int64_t offset_ns = 1'000'000'000;
   for (int64_t t = 0; t < 2'000'000'000; t += 5'000'000) mapper.AddObservation(t, t + offset_ns);
   EXPECT_EQ(mapper.ToHost(1'000'000'000), 1'000'000'000 + offset_ns);
@@ -131,7 +135,9 @@ TEST(ClockMapperTest, RestartsWhenTheDeviceClockJumps) {
 }
 
 TEST(ClockMapperTest, RepeatedDeviceTimeKeepsTheEarlierArrival) {
-  ClockMapper mapper;
+  core::Expected<ClockMapper> created = ClockMapper::Create();
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  ClockMapper& mapper = *created;
   mapper.AddObservation(1000, 5000);
   EXPECT_FALSE(mapper.AddObservation(1000, 7000));
   EXPECT_EQ(mapper.ToHost(1000), 5000);
@@ -145,6 +151,8 @@ TEST(ClockMapperTest, OptionsValidation) {
   EXPECT_TRUE(o.Validate().ok());
   o.min_skew_span_ns = o.window_ns;
   EXPECT_EQ(o.Validate().message(),
+            "ClockMapperOptions.min_skew_span_ns: expected in [0, window_ns), got 10000000000");
+  EXPECT_EQ(ClockMapper::Create(o).status().message(),
             "ClockMapperOptions.min_skew_span_ns: expected in [0, window_ns), got 10000000000");
 }
 

@@ -37,7 +37,9 @@ TEST(FisheyeCounterTest, ReadsBothFirmwareLayouts) {
 // (beyond the 15 the legacy library's 4-bit reconstruction survives); every frame still gets its
 // own event, never one 16 frames off.
 TEST(FisheyeEventMatcherTest, MatchesAcrossLongDropsWithoutAliasing) {
-  FisheyeEventMatcher matcher;
+  core::Expected<FisheyeEventMatcher> created = FisheyeEventMatcher::Create();
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  FisheyeEventMatcher& matcher = *created;
   std::mt19937_64 rng(3);
   std::uniform_int_distribution<core::TimeNs> latency(6'000'000, 9'000'000);
   constexpr core::TimeNs kPeriod = 33'333'333;

@@ -18,7 +18,9 @@ CameraFrame Frame(int camera, core::TimeNs t, uint64_t seq) {
 TEST(FrameSynchronizerTest, PairsStereoWithinToleranceAndAppliesTimeOffset) {
   FrameSynchronizerOptions options;
   options.time_offset_ns = -1'500'000;  // Kalibr: t_imu = t_cam + offset
-  FrameSynchronizer sync(options);
+  core::Expected<FrameSynchronizer> created = FrameSynchronizer::Create(options);
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  FrameSynchronizer& sync = *created;
   std::vector<FrameBundle> out;
   constexpr core::TimeNs kPeriod = 50'000'000;  // 20 Hz
   for (uint64_t i = 0; i < 10; ++i) {
@@ -54,7 +56,9 @@ TEST(FrameSynchronizerTest, PairsStereoWithinToleranceAndAppliesTimeOffset) {
 TEST(FrameSynchronizerTest, RejectsBadInputAndBoundsADeadCamera) {
   FrameSynchronizerOptions options;
   options.max_buffered_per_camera = 3;
-  FrameSynchronizer sync(options);
+  core::Expected<FrameSynchronizer> created = FrameSynchronizer::Create(options);
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  FrameSynchronizer& sync = *created;
   std::vector<FrameBundle> out;
   sync.Add(Frame(2, 0, 0), &out);
   EXPECT_EQ(sync.counters().bad_camera, 1u);
@@ -66,10 +70,24 @@ TEST(FrameSynchronizerTest, RejectsBadInputAndBoundsADeadCamera) {
 
   FrameSynchronizerOptions mono;
   mono.num_cameras = 1;
-  FrameSynchronizer single(mono);
-  single.Add(Frame(0, 42, 0), &out);
+  core::Expected<FrameSynchronizer> single = FrameSynchronizer::Create(mono);
+  ASSERT_TRUE(single.ok()) << single.status().ToString();
+  single->Add(Frame(0, 42, 0), &out);
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].t_ns, 42);
+}
+
+TEST(FrameSynchronizerTest, CreateRejectsBadOptionsNamingTheField) {
+  FrameSynchronizerOptions none;
+  none.num_cameras = 0;
+  const core::Expected<FrameSynchronizer> a = FrameSynchronizer::Create(none);
+  ASSERT_FALSE(a.ok());
+  EXPECT_EQ(a.status().message(), "FrameSynchronizerOptions.num_cameras: expected >= 1, got 0");
+  FrameSynchronizerOptions negative;
+  negative.tolerance_ns = -1;
+  const core::Expected<FrameSynchronizer> b = FrameSynchronizer::Create(negative);
+  ASSERT_FALSE(b.ok());
+  EXPECT_EQ(b.status().message(), "FrameSynchronizerOptions.tolerance_ns: expected >= 0, got -1");
 }
 
 }  // namespace

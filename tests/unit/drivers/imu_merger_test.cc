@@ -30,7 +30,9 @@ Eigen::Vector3d AccelAt(core::TimeNs t) {
 // ZR300 rates: accel 250 Hz (4 ms), gyro 200 Hz (5 ms), phases unrelated, delivered in bursts
 // with gyro sometimes ahead of accel.
 TEST(ImuMergerTest, InterpolatesAccelAtGyroTimesExactly) {
-  ImuMerger merger;
+  core::Expected<ImuMerger> created = ImuMerger::Create();
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  ImuMerger& merger = *created;
   std::vector<sensors::ImuSample> out;
   std::vector<ImuMeasurement> input;
   for (core::TimeNs t = 1'300'000; t < 1'000'000'000; t += 4'000'000)
@@ -63,7 +65,9 @@ TEST(ImuMergerTest, InterpolatesAccelAtGyroTimesExactly) {
 TEST(ImuMergerTest, GapsOrderAndPassThrough) {
   ImuMergerOptions options;
   options.max_accel_gap_ns = 20'000'000;
-  ImuMerger merger(options);
+  core::Expected<ImuMerger> created = ImuMerger::Create(options);
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  ImuMerger& merger = *created;
   std::vector<sensors::ImuSample> out;
   merger.Add(Accel(0, AccelAt(0)), &out);
   merger.Add(Accel(50'000'000, AccelAt(50'000'000)), &out);  // 50 ms hole
@@ -89,12 +93,16 @@ TEST(ImuMergerTest, GapsOrderAndPassThrough) {
   ImuMergerOptions bad;
   bad.max_pending_gyro = 0;
   EXPECT_EQ(bad.Validate().message(), "ImuMergerOptions.max_pending_gyro: expected >= 1, got 0");
+  EXPECT_EQ(ImuMerger::Create(bad).status().message(),
+            "ImuMergerOptions.max_pending_gyro: expected >= 1, got 0");
 }
 
 TEST(ImuMergerTest, StalledAccelBoundsMemory) {
   ImuMergerOptions options;
   options.max_pending_gyro = 8;
-  ImuMerger merger(options);
+  core::Expected<ImuMerger> created = ImuMerger::Create(options);
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  ImuMerger& merger = *created;
   std::vector<sensors::ImuSample> out;
   merger.Add(Accel(0, AccelAt(0)), &out);
   for (int i = 1; i <= 20; ++i) merger.Add(Gyro(i * 5'000'000, Eigen::Vector3d::Zero()), &out);

@@ -146,7 +146,10 @@ TEST(MotionModuleReaderTest, SynthesizedStreamExactAcrossWrapsWithFaults) {
                               }};
   MotionModuleOptions options;
   RecordingSink sink;
-  MotionModuleReader reader(options, env, &sink);
+  core::Expected<std::unique_ptr<MotionModuleReader>> created =
+      MotionModuleReader::Create(options, env, &sink);
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  MotionModuleReader& reader = **created;
 
   EXPECT_EQ(reader.RunOnce(), 0);
   ASSERT_TRUE(reader.streaming()) << reader.Status()[0].last_error;
@@ -330,6 +333,20 @@ TEST(MotionModuleReaderTest, SynthesizedStreamExactAcrossWrapsWithFaults) {
   EXPECT_EQ(reader.Status()[0].health, StreamHealth::kStopped);
 }
 
+TEST(MotionModuleReaderTest, CreateRejectsInvalidOptionsWithTheField) {
+  core::ManualClock clock;
+  FakeUsb usb(&clock);
+  MotionModuleEnvironment env{&usb, &clock, [&](core::TimeNs d) { clock.AdvanceNs(d); }};
+  RecordingSink sink;
+  MotionModuleOptions options;
+  options.num_transfers = 0;
+  const core::Expected<std::unique_ptr<MotionModuleReader>> reader =
+      MotionModuleReader::Create(options, env, &sink);
+  ASSERT_FALSE(reader.ok());
+  EXPECT_EQ(reader.status().message(),
+            "motion module: field 'num_transfers': expected in [1, 16], got 0");
+}
+
 TEST(MotionModuleReaderTest, UnplugMidStreamThenReplugResumes) {
   core::ManualClock clock(10 * core::kNsPerSecond);
   FakeUsb usb(&clock);
@@ -338,7 +355,10 @@ TEST(MotionModuleReaderTest, UnplugMidStreamThenReplugResumes) {
   MotionModuleOptions options;
   options.discard_after_activation_ns = 0;
   RecordingSink sink;
-  MotionModuleReader reader(options, env, &sink);
+  core::Expected<std::unique_ptr<MotionModuleReader>> created =
+      MotionModuleReader::Create(options, env, &sink);
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  MotionModuleReader& reader = **created;
   reader.RunOnce();
   ASSERT_TRUE(reader.streaming());
 

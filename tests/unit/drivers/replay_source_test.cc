@@ -58,7 +58,10 @@ TEST_F(ReplaySourceTest, RateZeroDeliversEveryFrameAndImuSampleInOrderWithTheRec
   ReplayOptions options;
   options.rate = 0.0;
   options.restamp_to_host = false;
-  ReplaySource source(Data(), options);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(Data(), options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   const std::vector<Delivered> got = RunToEnd(source, sink);
   const std::vector<Delivered> want = testing::ExpectedStream(session_);
@@ -94,7 +97,10 @@ TEST_F(ReplaySourceTest, RestampedStampsKeepTheRecordingsRelativeTimingAndMapBac
   options.rate = 0.0;
   options.restamp_to_host = true;
   FakeReplayClock clock(5'000'000'000);
-  ReplaySource source(Data(), options, &clock);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(Data(), options, &clock);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   EXPECT_FALSE(source.RecordingTimeNs(0).has_value());  // no anchor before the first publication
   CollectingSink sink;
   const std::vector<Delivered> got = RunToEnd(source, sink);
@@ -116,7 +122,10 @@ TEST_F(ReplaySourceTest, FastRateSleepsToAbsoluteDeadlinesOnTheFakeClock) {
   options.max_sleep_slice_ns = 1'000'000;  // 1 ms slices: deadlines 2.5 ms apart take several
   const core::TimeNs host0_ns = 7'000'000'000;
   FakeReplayClock clock(host0_ns);
-  ReplaySource source(Data(), options, &clock);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(Data(), options, &clock);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   const std::vector<Delivered> got = RunToEnd(source, sink);
   const std::vector<Delivered> want = testing::ExpectedStream(session_);
@@ -146,7 +155,10 @@ TEST_F(ReplaySourceTest, LateSinkDoesNotShiftTheScheduleAndIsReported) {
   options.rate = 1.0;
   options.late_threshold_ns = 0;
   FakeReplayClock clock(0);
-  ReplaySource source(Data(), options, &clock);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(Data(), options, &clock);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   // The 10th item's sink call takes 40 ms of (fake) time: the items due meanwhile go out late,
   // the ones after keep their deadlines.
@@ -199,7 +211,10 @@ TEST_F(ReplaySourceTest, PrefetchStaysWithinItsBound) {
   options.prefetch_frames = 2;
   auto data = std::make_unique<InstrumentedData>(Data(), -1, 0);
   InstrumentedData* instrumented = data.get();
-  ReplaySource source(std::move(data), options);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(std::move(data), options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   size_t delivered[2] = {0, 0};
   size_t max_ahead = 0;
@@ -223,7 +238,10 @@ TEST_F(ReplaySourceTest, FrameThatFailsToLoadIsSkippedAndCounted) {
   ReplayOptions options;
   options.rate = 0.0;
   options.restamp_to_host = false;
-  ReplaySource source(std::make_unique<InstrumentedData>(Data(), 1, 3), options);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(std::make_unique<InstrumentedData>(Data(), 1, 3), options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   const std::vector<Delivered> got = RunToEnd(source, sink);
   std::vector<Delivered> want = testing::ExpectedStream(session_);
@@ -241,7 +259,10 @@ TEST_F(ReplaySourceTest, FrameThatFailsToLoadIsSkippedAndCounted) {
 TEST_F(ReplaySourceTest, StopInTheMiddleOfAPacedReplayReturnsAndDeliversNoMore) {
   ReplayOptions options;
   options.rate = 1.0;  // real clock: 0.5 s of data
-  ReplaySource source(Data(), options);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(Data(), options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   ASSERT_TRUE(source.Start(&sink).ok());
   while (sink.size() < 5) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -261,7 +282,10 @@ TEST_F(ReplaySourceTest, RealTimeReplayJitterIsMeasured) {
   ReplayOptions options;
   options.rate = 1.0;
   options.restamp_to_host = true;  // stamp = deadline on CLOCK_MONOTONIC
-  ReplaySource source(Data(), options);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(Data(), options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   double sum_ns = 0.0;
   core::TimeNs max_ns = 0;
@@ -282,6 +306,14 @@ TEST_F(ReplaySourceTest, RealTimeReplayJitterIsMeasured) {
               timing.mean_lateness_ns * 1e-3, static_cast<double>(timing.max_lateness_ns) * 1e-3,
               static_cast<unsigned long long>(timing.late));
   RecordProperty("sink_mean_jitter_us", std::to_string(sum_ns / n * 1e-3));
+}
+
+TEST_F(ReplaySourceTest, CreateRejectsInvalidOptionsWithTheField) {
+  ReplayOptions options;
+  options.prefetch_frames = 0;
+  const core::Expected<std::unique_ptr<ReplaySource>> source = ReplaySource::Create(Data(), options);
+  ASSERT_FALSE(source.ok());
+  EXPECT_EQ(source.status().message(), "replay: prefetch_frames must be >= 1, got 0");
 }
 
 TEST(ReplayOptionsTest, InvalidOptionsAreRejectedWithTheField) {

@@ -87,7 +87,11 @@ class RosbagReplayTest : public ::testing::Test {
     ReplayOptions options;
     options.rate = 0.0;
     options.restamp_to_host = false;
-    ReplaySource source(std::move(data), options);
+    core::Expected<std::unique_ptr<ReplaySource>> created_source =
+        ReplaySource::Create(std::move(data), options);
+    EXPECT_TRUE(created_source.ok()) << created_source.status().ToString();
+    if (!created_source.ok()) return {};
+    ReplaySource& source = **created_source;
     CollectingSink sink;
     EXPECT_TRUE(source.Start(&sink).ok());
     EXPECT_TRUE(source.WaitUntilFinished(30 * core::kNsPerSecond));
@@ -239,7 +243,10 @@ TEST_F(RosbagReplayTest, UnsupportedEncodingSkipsTheFrameWithAnErrorNamingIt) {
   ReplayOptions options;
   options.rate = 0.0;
   options.restamp_to_host = false;
-  ReplaySource source(std::move(data).value(), options);
+  core::Expected<std::unique_ptr<ReplaySource>> created_source =
+      ReplaySource::Create(std::move(data).value(), options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  ReplaySource& source = **created_source;
   CollectingSink sink;
   ASSERT_TRUE(source.Start(&sink).ok());
   ASSERT_TRUE(source.WaitUntilFinished(10 * core::kNsPerSecond));

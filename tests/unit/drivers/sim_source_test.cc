@@ -172,7 +172,10 @@ TEST(SimSourceTest, RateZeroDeliversEverythingInTimeOrderWithTheImuBeforeTheFram
   SimSourceOptions options;
   options.rate = 0.0;
   FakeReplayClock clock(777 * core::kNsPerSecond);
-  SimSource source(std::move(owned), options, &clock);
+  core::Expected<std::unique_ptr<SimSource>> created_source =
+      SimSource::Create(std::move(owned), options, &clock);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  SimSource& source = **created_source;
   CollectingSink sink;
   const std::vector<Delivered> items = RunToEnd(source, sink);
 
@@ -253,7 +256,10 @@ TEST(SimSourceTest, LateFramesAreDroppedAndCountedExactlyWhileTheImuKeepsItsSche
   options.predict_render_time = false;  // render times on a fake clock are meaningless
   const core::TimeNs host0_ns = 5 * core::kNsPerSecond;
   FakeReplayClock clock(host0_ns);
-  SimSource source(std::move(owned), options, &clock);
+  core::Expected<std::unique_ptr<SimSource>> created_source =
+      SimSource::Create(std::move(owned), options, &clock);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  SimSource& source = **created_source;
   CollectingSink sink;
   SyncWithRenderer(&source, frames, &sink, {{3, 3}, {8, 8}, {9, 9}, {14, 16}});
   ASSERT_TRUE(source.Start(&sink).ok());
@@ -322,7 +328,10 @@ TEST(SimSourceTest, PacedRunSleepsToAbsoluteDeadlinesAtTheRate) {
   options.rate = 4.0;
   options.predict_render_time = false;
   FakeReplayClock clock(1000);
-  SimSource source(std::move(owned), options, &clock);
+  core::Expected<std::unique_ptr<SimSource>> created_source =
+      SimSource::Create(std::move(owned), options, &clock);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  SimSource& source = **created_source;
   CollectingSink sink;
   SyncWithRenderer(&source, frames, &sink, {});
   const std::vector<Delivered> items = RunToEnd(source, sink);
@@ -345,7 +354,10 @@ TEST(SimSourceTest, PacedRunSleepsToAbsoluteDeadlinesAtTheRate) {
 TEST(SimSourceTest, StopInTheMiddleReturnsAndDeliversNoMore) {
   SimSourceOptions options;
   options.rate = 1.0;  // real time, on the host clock: 10 s of session
-  SimSource source(std::make_unique<FakeFrames>(/*stereo=*/true, /*duration_s=*/10.0), options);
+  core::Expected<std::unique_ptr<SimSource>> created_source =
+      SimSource::Create(std::make_unique<FakeFrames>(/*stereo=*/true, /*duration_s=*/10.0), options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  SimSource& source = **created_source;
   CollectingSink sink;
   ASSERT_TRUE(source.Start(&sink).ok());
   while (sink.size() < 20) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -367,6 +379,11 @@ TEST(SimSourceOptionsTest, InvalidOptionsAreRejectedWithTheField) {
   options = {};
   options.render_ahead_frames = 0;
   EXPECT_NE(options.Validate().message().find("render_ahead_frames must be >= 1, got 0"),
+            std::string::npos);
+  const core::Expected<std::unique_ptr<SimSource>> source =
+      SimSource::Create(std::make_unique<FakeFrames>(/*stereo=*/true, /*duration_s=*/1.0), options);
+  ASSERT_FALSE(source.ok());
+  EXPECT_NE(source.status().message().find("render_ahead_frames must be >= 1, got 0"),
             std::string::npos);
   CitySimOptions city;
   city.dataset.sessions = 2;
@@ -405,7 +422,10 @@ TEST_F(SimConfigTest, LiveSimSessionEqualsWhatSimCityWritesPixelForPixelAndBitFo
   SimSourceOptions source_options;
   source_options.rate = 0.0;
   source_options.restamp_to_host = false;
-  SimSource source(std::move(*frames), source_options);
+  core::Expected<std::unique_ptr<SimSource>> created_source =
+      SimSource::Create(std::move(*frames), source_options);
+  ASSERT_TRUE(created_source.ok()) << created_source.status().ToString();
+  SimSource& source = **created_source;
   CollectingSink sink;
   const std::vector<Delivered> items = RunToEnd(source, sink);
 

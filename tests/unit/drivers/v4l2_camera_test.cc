@@ -186,7 +186,10 @@ TEST(V4l2CameraTest, FullSessionCountsEveryFaultAndRecoversFromUnplug) {
   options.exposure_control = ExposureControl::kZr300FisheyeXu;
   options.exposure = 40;
   options.gain = 16;
-  V4l2Camera camera(options, env);
+  core::Expected<std::unique_ptr<V4l2Camera>> created_camera =
+      V4l2Camera::Create(options, env);
+  ASSERT_TRUE(created_camera.ok()) << created_camera.status().ToString();
+  V4l2Camera& camera = **created_camera;
   Delivered out;
 
   EXPECT_EQ(camera.Status().health, StreamHealth::kStopped);
@@ -292,7 +295,10 @@ TEST(V4l2CameraTest, DegradedRightAfterAProblem) {
   core::ManualClock clock(1'000'000);
   V4l2CameraOptions options;
   options.identity.device_path = "/dev/video7";
-  V4l2Camera camera(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  core::Expected<std::unique_ptr<V4l2Camera>> created_camera =
+      V4l2Camera::Create(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  ASSERT_TRUE(created_camera.ok()) << created_camera.status().ToString();
+  V4l2Camera& camera = **created_camera;
   Delivered out;
   camera.Step(out.Callback());
   camera.Step(out.Callback());
@@ -315,7 +321,10 @@ TEST(V4l2CameraTest, ConvertsYuyvAndY16AndSetsV4l2Exposure) {
     V4l2CameraOptions options;
     options.identity.device_path = "/dev/video0";
     options.exposure = 100;
-    V4l2Camera camera(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+    core::Expected<std::unique_ptr<V4l2Camera>> created_camera =
+        V4l2Camera::Create(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+    ASSERT_TRUE(created_camera.ok()) << created_camera.status().ToString();
+    V4l2Camera& camera = **created_camera;
     Delivered out;
     camera.Step(out.Callback());
     camera.Step(out.Callback());
@@ -338,14 +347,20 @@ TEST(V4l2CameraTest, RejectsUnusableDevicesWithClearMessages) {
   Delivered out;
   V4l2CameraOptions options;
   options.identity.device_path = "/dev/video0";
-  V4l2Camera mjpg(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  core::Expected<std::unique_ptr<V4l2Camera>> created_mjpg =
+      V4l2Camera::Create(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  ASSERT_TRUE(created_mjpg.ok()) << created_mjpg.status().ToString();
+  V4l2Camera& mjpg = **created_mjpg;
   mjpg.Step(out.Callback());
   EXPECT_EQ(mjpg.Status().last_error,
             "cam0 (/dev/video0): no accepted pixel format (offers: MJPG; expected "
             "GREY, Y8, Y800, RAW8, Y16 or YUYV). A ZR300 fisheye with an empty list needs Intel's "
             "patched uvcvideo module");
   options.identity.device_path = "/dev/video1";
-  V4l2Camera wrong_size(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  core::Expected<std::unique_ptr<V4l2Camera>> created_wrong_size =
+      V4l2Camera::Create(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  ASSERT_TRUE(created_wrong_size.ok()) << created_wrong_size.status().ToString();
+  V4l2Camera& wrong_size = **created_wrong_size;
   wrong_size.Step(out.Callback());
   EXPECT_EQ(wrong_size.Status().last_error,
             "cam0 (/dev/video1): asked for 640x480 GREY, the driver granted 320x240 "
@@ -386,6 +401,22 @@ class CollectingSink final : public SensorSink {
   std::mutex mutex;
   std::vector<uint64_t> frames;
 };
+
+TEST(V4l2CameraTest, CreateRejectsInvalidOptionsWithTheField) {
+  FakeV4l2 fake;
+  core::ManualClock clock;
+  V4l2CameraOptions options;
+  options.identity.device_path = "/dev/video0";
+  options.width = 0;
+  const core::Expected<std::unique_ptr<V4l2Camera>> camera =
+      V4l2Camera::Create(options, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  ASSERT_FALSE(camera.ok());
+  EXPECT_EQ(camera.status().message(), "camera 'cam0': field 'width': expected > 0, got 0");
+  // The source starts no camera when one of them is invalid.
+  V4l2CameraSource source({options}, V4l2Environment{&fake, &clock, "/nonexistent", "/dev"});
+  CollectingSink sink;
+  EXPECT_EQ(source.Start(&sink).message(), "camera 'cam0': field 'width': expected > 0, got 0");
+}
 
 TEST(V4l2CameraSourceTest, ThreadDeliversAndStopJoins) {
   FakeV4l2 fake;

@@ -50,7 +50,9 @@ TEST(TransformRansacTest, RejectsPlantedWrongEstimatesAndRecoversTheTransform) {
   const core::SE3 truth(core::RotationZ(0.7), Eigen::Vector3d(3.0, -2.0, 0.5));
   std::vector<uint32_t> true_inliers;
   const std::vector<TransformEstimate> estimates = PlantedEstimates(truth, &true_inliers);
-  const TransformRansacResult result = EstimateTransformRansac(estimates, TransformRansacOptions{});
+  const core::Expected<TransformRansacResult> result_or = EstimateTransformRansac(estimates, TransformRansacOptions{});
+  ASSERT_TRUE(result_or.ok()) << result_or.status().ToString();
+  const TransformRansacResult& result = *result_or;
   ASSERT_TRUE(result.accepted);
   EXPECT_EQ(result.inliers, true_inliers);
   EXPECT_DOUBLE_EQ(result.inlier_ratio, 30.0 / 50.0);
@@ -71,10 +73,14 @@ TEST(TransformRansacTest, SixDofRecoversATiltThatYawOnlyCannot) {
   const std::vector<TransformEstimate> estimates = PlantedEstimates(truth, &true_inliers);
   TransformRansacOptions six_dof;
   six_dof.yaw_only = false;
-  const TransformRansacResult full = EstimateTransformRansac(estimates, six_dof);
+  const core::Expected<TransformRansacResult> full_or = EstimateTransformRansac(estimates, six_dof);
+  ASSERT_TRUE(full_or.ok()) << full_or.status().ToString();
+  const TransformRansacResult& full = *full_or;
   ASSERT_TRUE(full.accepted);
   EXPECT_TRUE(testing::PosesNear(full.T, truth, 0.03, 0.3 * kDeg));
-  const TransformRansacResult yaw = EstimateTransformRansac(estimates, TransformRansacOptions{});
+  const core::Expected<TransformRansacResult> yaw_or = EstimateTransformRansac(estimates, TransformRansacOptions{});
+  ASSERT_TRUE(yaw_or.ok()) << yaw_or.status().ToString();
+  const TransformRansacResult& yaw = *yaw_or;
   ASSERT_TRUE(yaw.accepted);
   // The tilt of ~5.4 deg stays as rotation error of the yaw-only estimate.
   EXPECT_GT(core::RotationDistance(yaw.T, truth), 4.0 * kDeg);
@@ -89,7 +95,9 @@ TEST(TransformRansacTest, TooFewConsistentEstimatesAreRejected) {
   for (int i = 0; i < 27; ++i) {
     estimates.push_back({core::SE3(core::RotationZ(uniform(rng)), Eigen::Vector3d(uniform(rng), uniform(rng), 0))});
   }
-  const TransformRansacResult result = EstimateTransformRansac(estimates, TransformRansacOptions{});
+  const core::Expected<TransformRansacResult> result_or = EstimateTransformRansac(estimates, TransformRansacOptions{});
+  ASSERT_TRUE(result_or.ok()) << result_or.status().ToString();
+  const TransformRansacResult& result = *result_or;
   EXPECT_FALSE(result.accepted);
   EXPECT_EQ(result.inliers.size(), 3u);  // 3 / 30 = 0.1 < 0.2
 }
@@ -101,6 +109,8 @@ TEST(TransformRansacTest, InvalidOptionsNameTheField) {
   options = {};
   options.min_inliers = 0;
   EXPECT_EQ(options.Validate().message(), "transform RANSAC: min_inliers 0: expected >= 1");
+  EXPECT_EQ(EstimateTransformRansac({}, options).status().message(),
+            "transform RANSAC: min_inliers 0: expected >= 1");
 }
 
 // The true T_G_M of mission k when mission 0 (drift-free at its start) defines G.
