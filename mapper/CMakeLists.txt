@@ -29,7 +29,6 @@ longmap_add_library(mapper
     posegraph/optimizer.cc
     posegraph/pose_graph.cc
     posegraph/residuals.cc
-    posegraph/synthetic_pose_graph.cc
     summarization/coverage_selection.cc
     summarization/landmark_summarization.cc
     triangulation.cc
@@ -40,11 +39,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LONGMAP_CBC REQUIRED IMPORTED_TARGET cbc osi-clp)
 target_link_libraries(longmap_mapper PRIVATE PkgConfig::LONGMAP_CBC)
 
-# The synthetic VI map of the optimizer's tests and `longmap bench-ba` (not part of longmap_mapper).
-add_library(longmap_synthetic_vi_map optimization/synthetic_vi_map.cc)
-target_link_libraries(longmap_synthetic_vi_map PUBLIC longmap::mapper)
-# Multi-session synthetic maps of the alignment / loop-closure / pipeline tests (not in longmap_mapper).
-add_library(longmap_synthetic_sessions build_pipeline/synthetic_sessions.cc)
-target_link_libraries(longmap_synthetic_sessions PUBLIC longmap::mapper)
+# Synthetic data with known truth in the mapper's types (synthetic/): pose graphs, VI maps and
+# multi-session maps, for the tests and the benchmark commands (`posegraph --synthetic`,
+# `bench-ba`). Not part of longmap_mapper, and longmapd links none of it
+# (tests/unit/daemon: daemon_links_no_synthetic_data).
+longmap_add_library(mapper_synthetic
+  SOURCES synthetic/synthetic_pose_graph.cc synthetic/synthetic_vi_map.cc
+          synthetic/synthetic_sessions.cc
+  DEPS longmap::mapper)
 
 add_subdirectory(cli)

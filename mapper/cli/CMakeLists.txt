@@ -30,9 +30,11 @@ add_executable(longmap
   stats.cc
   summarize.cc
   train_projection.cc)
+# The synthetic-data libraries (sim_loc, mapper_synthetic) are for the benchmark commands
+# (bench-loc, bench-ba, posegraph --synthetic, train-projection --synthetic).
 target_link_libraries(longmap PRIVATE
   longmap::core longmap::ros_dds longmap::drivers_factory longmap::drivers_record longmap::eval
   longmap::features longmap::io longmap::loc longmap::map longmap::mapper longmap::sim
-  longmap_synthetic_vi_map CLI11::CLI11 nlohmann_json::nlohmann_json)
+  longmap::sim_loc longmap::mapper_synthetic CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_source_files_properties(export_loc.cc PROPERTIES COMPILE_DEFINITIONS
   LONGMAP_DEFAULT_PROJECTION="${PROJECT_SOURCE_DIR}/config/loc/brisk_projection_sim.lmproj")

@@ -1,6 +1,6 @@
 // longmap bench-ba --synthetic: the full-batch VI problem at the paper's scale (Dymczyk et al.:
 // 21k keyframes, 435k landmarks, 7.3M observations; 512.3 s per iteration, 12.9 GB), built in
-// memory by mapper/optimization/synthetic_vi_map.h, perturbed, then optimized. A benchmark: it
+// memory by mapper/synthetic/synthetic_vi_map.h, perturbed, then optimized. A benchmark: it
 // prints JSON and is never run by ctest.
 //
 // The linear solver was chosen with it (VisualInertialOptions::linear_solver has the numbers).
@@ -17,7 +17,7 @@
 #include "mapper/cli/command.h"
 #include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
-#include "mapper/optimization/synthetic_vi_map.h"
+#include "mapper/synthetic/synthetic_vi_map.h"
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "mapper/summarization/landmark_summarization.h"
 #include "shared/core/resource_usage.h"
@@ -49,7 +49,7 @@ int RunBenchBa(int argc, char** argv) {
       "--summarize-keep N also times `summarize` on it.",
       "longmap bench-ba"};
   bool synthetic = false, json = false;
-  mapper::SyntheticViMapOptions map_options;
+  synthetic::SyntheticViMapOptions map_options;
   map_options.num_missions = 4;
   map_options.keyframes = 21000;
   map_options.landmarks = 435000;
@@ -97,8 +97,8 @@ int RunBenchBa(int argc, char** argv) {
   }
   const core::TimeNs start_ns = core::MonotonicClock::Instance().NowNs();
   map::IdGenerator ids(map_options.seed);
-  core::Expected<mapper::SyntheticViMap> synthetic_map =
-      mapper::BuildSyntheticViMap(map_options, &ids);
+  core::Expected<synthetic::SyntheticViMap> synthetic_map =
+      synthetic::BuildSyntheticViMap(map_options, &ids);
   if (!synthetic_map.ok()) return Fail("bench-ba", synthetic_map.status().ToString());
   map::Map& map = synthetic_map->map;
   const double generate_seconds = SecondsSince(start_ns);

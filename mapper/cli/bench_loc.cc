@@ -1,5 +1,5 @@
 // longmap bench-loc --synthetic: the localization engine at the paper's scale on a synthetic map
-// (shared/loc/localization_benchmark.h, the same code as tests/bench/loc_bench).
+// (shared/sim/localization_benchmark.h, the same code as tests/bench/loc_bench).
 
 #include <cstdio>
 #include <string>
@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "mapper/cli/command.h"
-#include "shared/loc/localization_benchmark.h"
+#include "shared/sim/localization_benchmark.h"
 
 namespace longmap::cli {
 
@@ -18,7 +18,7 @@ int RunBenchLoc(int argc, char** argv) {
                "brute-force, the same figures for exhaustive Hamming matching + the same covisibility filter "
                "and RANSAC on the first --baseline-queries queries.",
                "longmap bench-loc"};
-  loc::LocalizationBenchmarkOptions options;
+  sim::LocalizationBenchmarkOptions options;
   bool synthetic = false;
   bool json = false;
   std::string baseline;
@@ -50,7 +50,7 @@ int RunBenchLoc(int argc, char** argv) {
     return app.exit(e);
   }
   options.baseline = baseline == "brute-force";
-  const auto result = loc::RunLocalizationBenchmark(options);
+  const auto result = sim::RunLocalizationBenchmark(options);
   if (!result.ok()) return Fail("bench-loc", result.status().ToString());
   const nlohmann::json& r = *result;
   std::printf("bench-loc: %d queries, p50 %.2f ms, p99 %.2f ms (CPU), recall %.3f, %d false positives, "

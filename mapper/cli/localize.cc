@@ -27,9 +27,9 @@
 #include "shared/features/grid_detector.h"
 #include "shared/io/asl_dataset.h"
 #include "shared/io/calibration.h"
-#include "shared/loc/localization_benchmark.h"
 #include "shared/loc/localization_map.h"
 #include "shared/loc/localizer.h"
+#include "shared/loc/thread_cpu_clock.h"
 
 namespace longmap::cli {
 namespace {

@@ -17,7 +17,7 @@
 #include "mapper/posegraph/initialization.h"
 #include "mapper/posegraph/optimizer.h"
 #include "mapper/posegraph/residuals.h"
-#include "mapper/posegraph/synthetic_pose_graph.h"
+#include "mapper/synthetic/synthetic_pose_graph.h"
 #include "shared/core/log.h"
 #include "shared/eval/alignment.h"
 #include "shared/eval/ate.h"
@@ -55,7 +55,7 @@ constexpr const char* kDefinitions = R"(Definitions:
             odometry.
   Gauge     FIX lines, else the smallest id, are held constant (one per connected component).
   --synthetic builds the input instead of reading it (a 2D grid walk or a 3D sphere with known
-            truth, mapper/posegraph/synthetic_pose_graph.h) and reports the ATE against the
+            truth, mapper/synthetic/synthetic_pose_graph.h) and reports the ATE against the
             truth (rigid Umeyama alignment, position RMSE in m).
 Exit status 0 on success, 1 on any error (the message names the file and line).)";
 
@@ -130,14 +130,14 @@ int RunPosegraph(int argc, char** argv) {
   size_t synthetic_false_loops = 0;
   std::vector<bool> is_false_loop;
   if (!synthetic.empty()) {
-    posegraph::SyntheticPoseGraphOptions options;
+    synthetic::SyntheticPoseGraphOptions options;
     options.dimension =
         synthetic == "2d" ? posegraph::GraphDimension::k2d : posegraph::GraphDimension::k3d;
     options.num_vertices = synthetic_vertices;
     options.false_loop_fraction = false_loops;
     options.seed = seed;
     if (options.dimension == posegraph::GraphDimension::k2d) options.loop_probability = 0.5;
-    core::Expected<posegraph::SyntheticPoseGraph> made = posegraph::MakeSyntheticPoseGraph(options);
+    core::Expected<synthetic::SyntheticPoseGraph> made = synthetic::MakeSyntheticPoseGraph(options);
     if (!made.ok()) return Fail(kCommand, made.status().ToString());
     graph = std::move(made->graph);
     truth = std::move(made->truth);

@@ -1,7 +1,7 @@
 // longmap train-projection MAP -o FILE: the discriminative descriptor projection (Lynen et al. 2014,
 // shared/loc/descriptor_projection.h) learned from the feature tracks of a map: the observations
 // of each landmark the localization map would keep form one track. With --synthetic, from the
-// tracks of shared/loc's synthetic BRISK-like appearance model instead (no map needed).
+// tracks of shared/sim's synthetic BRISK-like appearance model instead (no map needed).
 
 #include <algorithm>
 #include <cstdio>
@@ -13,7 +13,7 @@
 #include "mapper/cli/map_io.h"
 #include "shared/loc/descriptor_projection.h"
 #include "shared/loc/localization_map.h"
-#include "shared/loc/synthetic_map.h"
+#include "shared/sim/synthetic_map.h"
 
 namespace longmap::cli {
 
@@ -52,10 +52,10 @@ int RunTrainProjection(int argc, char** argv) {
   core::Expected<loc::TrackDescriptors> tracks = core::InvalidArgument("no tracks");
   if (synthetic) {
     if (synthetic_landmarks < 100) return Fail("train-projection", "--synthetic-landmarks must be >= 100");
-    loc::SyntheticMapOptions options;
+    sim::SyntheticMapOptions options;
     options.num_landmarks = synthetic_landmarks;
     options.num_keyframes = std::max(10, synthetic_landmarks / 20);  // the paper's landmarks per keyframe
-    loc::SyntheticMap generated = loc::GenerateSyntheticMap(options, loc::AppearanceModel{loc::AppearanceModelOptions{}});
+    sim::SyntheticMap generated = sim::GenerateSyntheticMap(options, sim::AppearanceModel{sim::AppearanceModelOptions{}});
     tracks = loc::TrackDescriptors{std::move(generated.database.descriptors), std::move(generated.database.landmark_of)};
     path = "synthetic";
   } else {

@@ -3,8 +3,9 @@
 // A pose graph independent of map::Map: vertices with poses T_W_V in one world frame W, and
 // relative-pose edges with information matrices, some flagged as loop closures. Loaded from g2o
 // files (g2o_io.h), built from a map::Map (map_pose_graph.h), or synthesized
-// (synthetic_pose_graph.h); initialized by initialization.h and optimized by optimizer.h. The
-// residual and the cost that the information matrices weigh are defined in residuals.h.
+// (mapper/synthetic/synthetic_pose_graph.h); initialized by initialization.h and optimized by
+// optimizer.h. The residual and the cost that the information matrices weigh are defined in
+// residuals.h.
 //
 // 2D graphs keep their poses as planar SE3 (z = 0, rotation about z) and their 3x3 information in
 // rows/columns {0, 1, 5} of the 6x6 one (se2.h), so that the readers, writers, the map conversion

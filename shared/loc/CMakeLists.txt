@@ -10,7 +10,6 @@ longmap_add_library(loc
     descriptor_projection.cc
     inverted_multi_index.cc
     kmeans.cc
-    localization_benchmark.cc
     localization_database.cc
     localization_map.cc
     localization_map_io.cc
@@ -18,7 +17,6 @@ longmap_add_library(loc
     mapped_file.cc
     p3p.cc
     pose_refinement.cc
-    synthetic_descriptors.cc
-    synthetic_map.cc
+    thread_cpu_clock.cc
   DEPS longmap::core longmap::sensors longmap::map Eigen3::Eigen
        nlohmann_json::nlohmann_json)

@@ -11,7 +11,7 @@ target_link_libraries(map_storage_bench PRIVATE longmap_synthetic_map nlohmann_j
 
 # Localization engine at the paper's scale: loc_bench [--scale paper|small] [--queries N].
 add_executable(loc_bench loc_bench.cc)
-target_link_libraries(loc_bench PRIVATE longmap::loc nlohmann_json::nlohmann_json)
+target_link_libraries(loc_bench PRIVATE longmap::sim_loc nlohmann_json::nlohmann_json)
 
 # Visual front end per 752x480 stereo frame (one thread): features_bench --benchmark_format=json.
 find_package(benchmark REQUIRED)

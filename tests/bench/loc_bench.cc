@@ -1,5 +1,5 @@
 // Localization engine benchmark on a synthetic map: a thin shell over
-// loc::RunLocalizationBenchmark (shared/loc/localization_benchmark.h), the code that
+// sim::RunLocalizationBenchmark (shared/sim/localization_benchmark.h), the code that
 // `longmap bench-loc --synthetic` runs too. Prints one JSON object on stdout; progress goes to
 // stderr. Not run by ctest.
 //
@@ -12,11 +12,11 @@
 #include <cstdlib>
 #include <string>
 
-#include "shared/loc/localization_benchmark.h"
+#include "shared/sim/localization_benchmark.h"
 
 int main(int argc, char** argv) {
-  namespace loc = longmap::loc;
-  loc::LocalizationBenchmarkOptions options;
+  namespace sim = longmap::sim;
+  sim::LocalizationBenchmarkOptions options;
   options.num_queries = 200;
   std::string scale = "small";
   int baseline_queries = -1;
@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
   }
   options.baseline = true;
   options.baseline_queries = baseline_queries >= 0 ? baseline_queries : (scale == "paper" ? 3 : 10);
-  const auto result = loc::RunLocalizationBenchmark(options);
+  const auto result = sim::RunLocalizationBenchmark(options);
   if (!result.ok()) {
     std::fprintf(stderr, "%s\n", result.status().ToString().c_str());
     return 1;

@@ -29,10 +29,10 @@ add_dependencies(ingest_cli_test longmap)
 longmap_add_test(build_cli_test build_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(build_cli_test longmap)
 longmap_add_test(posegraph_cli_test posegraph_cli_test.cc
-  LIBS longmap::mapper nlohmann_json::nlohmann_json)
+  LIBS longmap::mapper_synthetic nlohmann_json::nlohmann_json)
 add_dependencies(posegraph_cli_test longmap)
 longmap_add_test(optimize_cli_test optimize_cli_test.cc
-  LIBS longmap_synthetic_vi_map longmap::map nlohmann_json::nlohmann_json)
+  LIBS longmap::mapper_synthetic longmap::map nlohmann_json::nlohmann_json)
 add_dependencies(optimize_cli_test longmap)
 longmap_add_test(localize_cli_test localize_cli_test.cc
   LIBS longmap::map longmap_synthetic_map nlohmann_json::nlohmann_json)

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "mapper/optimization/synthetic_vi_map.h"
+#include "mapper/synthetic/synthetic_vi_map.h"
 #include "shared/map/storage.h"
 #include "tests/testing/cli_test.h"
 
@@ -19,9 +19,9 @@ using testing::RunResult;
 class OptimizeCliTest : public testing::CliTest {
  protected:
   // Writes a perturbed two-mission map and returns its path; `truth` receives its truth.
-  std::string WriteMap(const std::string& name, mapper::SyntheticViMap* truth) {
+  std::string WriteMap(const std::string& name, synthetic::SyntheticViMap* truth) {
     map::IdGenerator ids(41);
-    mapper::SyntheticViMapOptions options;
+    synthetic::SyntheticViMapOptions options;
     options.num_missions = 2;
     options.keyframes = 80;
     options.landmarks = 1500;
@@ -30,14 +30,14 @@ class OptimizeCliTest : public testing::CliTest {
     options.rotation_noise_rad = 0.01;
     options.landmark_noise_m = 0.05;
     options.seed = 41;
-    *truth = mapper::BuildSyntheticViMap(options, &ids).value();
+    *truth = synthetic::BuildSyntheticViMap(options, &ids).value();
     const std::string path = Path(name);
     EXPECT_TRUE(map::SaveMap(truth->map, path).ok());
     return path;
   }
 };
 
-double PositionRms(const map::Map& map, const mapper::SyntheticViMap& truth) {
+double PositionRms(const map::Map& map, const synthetic::SyntheticViMap& truth) {
   double sum = 0.0;
   for (const auto& [id, state] : truth.true_states) {
     sum += (map.vertex(id).T_M_I.t() - state.T_M_I.t()).squaredNorm();
@@ -46,7 +46,7 @@ double PositionRms(const map::Map& map, const mapper::SyntheticViMap& truth) {
 }
 
 TEST_F(OptimizeCliTest, OptimizeThenSummarizeGiveConsistentMapsCloserToTheTruth) {
-  mapper::SyntheticViMap truth;
+  synthetic::SyntheticViMap truth;
   const std::string in = WriteMap("in.lmap", &truth);
   const std::string optimized = Path("optimized.lmap"), summary = Path("summary.lmap");
 
@@ -86,7 +86,7 @@ TEST_F(OptimizeCliTest, OptimizeThenSummarizeGiveConsistentMapsCloserToTheTruth)
 }
 
 TEST_F(OptimizeCliTest, BadArgumentsAreCleanErrors) {
-  mapper::SyntheticViMap truth;
+  synthetic::SyntheticViMap truth;
   const std::string in = WriteMap("in.lmap", &truth);
   RunResult r = Run("optimize '" + in + "' -o '" + Path("o.lmap") + "' --loss tukey");
   EXPECT_EQ(r.exit_code, 1);

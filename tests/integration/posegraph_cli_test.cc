@@ -12,7 +12,7 @@
 #include "mapper/bal/bal_solver.h"
 #include "mapper/posegraph/g2o_io.h"
 #include "mapper/posegraph/residuals.h"
-#include "mapper/posegraph/synthetic_pose_graph.h"
+#include "mapper/synthetic/synthetic_pose_graph.h"
 #include "shared/core/atomic_file.h"
 #include "tests/testing/cli_test.h"
 
@@ -23,15 +23,15 @@ using testing::RunResult;
 
 class PosegraphCliTest : public testing::CliTest {
  protected:
-  posegraph::SyntheticPoseGraph WriteGraph(const std::string& name,
+  synthetic::SyntheticPoseGraph WriteGraph(const std::string& name,
                                            posegraph::GraphDimension dimension,
                                            double false_loops = 0.0) {
-    posegraph::SyntheticPoseGraphOptions options;
+    synthetic::SyntheticPoseGraphOptions options;
     options.dimension = dimension;
     options.num_vertices = 300;
     options.false_loop_fraction = false_loops;
     if (dimension == posegraph::GraphDimension::k2d) options.loop_probability = 0.5;
-    posegraph::SyntheticPoseGraph synthetic = posegraph::MakeSyntheticPoseGraph(options).value();
+    synthetic::SyntheticPoseGraph synthetic = synthetic::MakeSyntheticPoseGraph(options).value();
     EXPECT_TRUE(posegraph::WriteG2o(synthetic.graph, Path(name)).ok());
     return synthetic;
   }
@@ -47,7 +47,7 @@ double UnalignedRmse(const posegraph::PoseGraph& graph, const std::vector<core::
 }
 
 TEST_F(PosegraphCliTest, Optimizes3dFileAndReportsTheCostOfTheWrittenGraph) {
-  const posegraph::SyntheticPoseGraph synthetic =
+  const synthetic::SyntheticPoseGraph synthetic =
       WriteGraph("in.g2o", posegraph::GraphDimension::k3d);
   const RunResult run = Run("posegraph " + Path("in.g2o") + " -o " + Path("out.g2o") + " --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
@@ -73,7 +73,7 @@ TEST_F(PosegraphCliTest, Optimizes3dFileAndReportsTheCostOfTheWrittenGraph) {
 }
 
 TEST_F(PosegraphCliTest, SwitchableSolveOf2dFileSwitchesOffItsFalseLoops) {
-  const posegraph::SyntheticPoseGraph synthetic =
+  const synthetic::SyntheticPoseGraph synthetic =
       WriteGraph("in.g2o", posegraph::GraphDimension::k2d, /*false_loops=*/0.2);
   const RunResult run = Run("posegraph " + Path("in.g2o") + " -o " + Path("out.g2o") +
                             " --robust switchable --init odometry --json");
@@ -86,7 +86,7 @@ TEST_F(PosegraphCliTest, SwitchableSolveOf2dFileSwitchesOffItsFalseLoops) {
 }
 
 TEST_F(PosegraphCliTest, EdgesOnlyFileIsInitializedFromOdometryOrChordal) {
-  const posegraph::SyntheticPoseGraph synthetic =
+  const synthetic::SyntheticPoseGraph synthetic =
       WriteGraph("full.g2o", posegraph::GraphDimension::k3d);
   std::string edges_only;
   for (const posegraph::PoseGraphEdge& e : synthetic.graph.edges) {

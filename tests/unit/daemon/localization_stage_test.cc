@@ -2,22 +2,22 @@
 
 #include <gtest/gtest.h>
 
-#include "shared/loc/synthetic_map.h"
+#include "shared/sim/synthetic_map.h"
 #include "tests/testing/pose_matchers.h"
 
 namespace longmap::daemon {
 namespace {
 
-// A small synthetic localization map (shared/loc/synthetic_map.h) and a rig whose camera 0 has
+// A small synthetic localization map (shared/sim/synthetic_map.h) and a rig whose camera 0 has
 // the map's pinhole intrinsics.
 class LocalizationStageTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    model_ = new loc::AppearanceModel(loc::AppearanceModelOptions{});
-    loc::SyntheticMapOptions options;
+    model_ = new sim::AppearanceModel(sim::AppearanceModelOptions{});
+    sim::SyntheticMapOptions options;
     options.num_keyframes = 300;
     options.num_landmarks = 4000;
-    map_ = new loc::SyntheticMap(loc::GenerateSyntheticMap(options, *model_));
+    map_ = new sim::SyntheticMap(sim::GenerateSyntheticMap(options, *model_));
     const loc::LocalizationDatabase& db = map_->database;
     auto projection = loc::DescriptorProjection::Train(db.descriptors, db.landmark_of,
                                                        loc::ProjectionTrainingOptions{});
@@ -37,7 +37,7 @@ class LocalizationStageTest : public ::testing::Test {
 
   static sensors::Rig Rig(const core::SE3& T_I_C) {
     sensors::Rig rig;
-    const loc::SyntheticMapOptions& o = map_->options;
+    const sim::SyntheticMapOptions& o = map_->options;
     rig.cameras.push_back(sensors::RigCamera{
         "cam0",
         sensors::Camera::Create(sensors::CameraModelType::kPinholeRadtan, o.width_px, o.height_px,
@@ -56,15 +56,15 @@ class LocalizationStageTest : public ::testing::Test {
     return h;
   }
 
-  static loc::AppearanceModel* model_;
-  static loc::SyntheticMap* map_;
+  static sim::AppearanceModel* model_;
+  static sim::SyntheticMap* map_;
   static loc::InvertedMultiIndex* index_;
   const core::SE3 T_I_C_ = core::SE3::Exp(
       (core::Vector6d() << 0.05, 0.0, -0.02, -1.5707963, 0.0, -1.5707963).finished());
   core::ManualClock clock_;
 };
-loc::AppearanceModel* LocalizationStageTest::model_ = nullptr;
-loc::SyntheticMap* LocalizationStageTest::map_ = nullptr;
+sim::AppearanceModel* LocalizationStageTest::model_ = nullptr;
+sim::SyntheticMap* LocalizationStageTest::map_ = nullptr;
 loc::InvertedMultiIndex* LocalizationStageTest::index_ = nullptr;
 
 TEST_F(LocalizationStageTest, QueriesGiveTheBodyPoseInTheMap) {
@@ -73,10 +73,10 @@ TEST_F(LocalizationStageTest, QueriesGiveTheBodyPoseInTheMap) {
   EXPECT_FALSE((*stage)->has_map());
   ASSERT_TRUE((*stage)->Install(Handle("synthetic")).ok());
   EXPECT_TRUE((*stage)->has_map());
-  loc::FastNormalSampler rng(5);
+  sim::FastNormalSampler rng(5);
   for (uint32_t keyframe : {30u, 120u, 250u}) {
-    const loc::SyntheticQuery q =
-        loc::GenerateSyntheticQuery(*map_, *model_, keyframe, loc::SyntheticQueryOptions{}, &rng);
+    const sim::SyntheticQuery q =
+        sim::GenerateSyntheticQuery(*map_, *model_, keyframe, sim::SyntheticQueryOptions{}, &rng);
     const LocalizationQueryOutcome out = (*stage)->QueryDescriptors(q.bearings_C, q.descriptors);
     ASSERT_TRUE(out.queried);
     EXPECT_EQ(out.map_generation, 1u);
@@ -107,9 +107,9 @@ TEST_F(LocalizationStageTest, BadMapsAreRejectedAndTheOldOneStays) {
                 std::to_string(index_->landmark_bound()));
 
   // The good map is still the one used.
-  loc::FastNormalSampler rng(9);
-  const loc::SyntheticQuery q =
-      loc::GenerateSyntheticQuery(*map_, *model_, 100, loc::SyntheticQueryOptions{}, &rng);
+  sim::FastNormalSampler rng(9);
+  const sim::SyntheticQuery q =
+      sim::GenerateSyntheticQuery(*map_, *model_, 100, sim::SyntheticQueryOptions{}, &rng);
   const LocalizationQueryOutcome out = (*stage)->QueryDescriptors(q.bearings_C, q.descriptors);
   EXPECT_EQ(out.map_generation, 1u);
   EXPECT_TRUE(out.result.localized());
@@ -119,9 +119,9 @@ TEST_F(LocalizationStageTest, AReloadIsSwappedInAtTheNextQuery) {
   auto stage = LocalizationStage::Create(Rig(T_I_C_), LocalizationStage::Options{}, &clock_);
   ASSERT_TRUE(stage.ok());
   ASSERT_TRUE((*stage)->Install(Handle("first")).ok());
-  loc::FastNormalSampler rng(3);
-  const loc::SyntheticQuery q =
-      loc::GenerateSyntheticQuery(*map_, *model_, 60, loc::SyntheticQueryOptions{}, &rng);
+  sim::FastNormalSampler rng(3);
+  const sim::SyntheticQuery q =
+      sim::GenerateSyntheticQuery(*map_, *model_, 60, sim::SyntheticQueryOptions{}, &rng);
   EXPECT_EQ((*stage)->QueryDescriptors(q.bearings_C, q.descriptors).map_generation, 1u);
   ASSERT_EQ((*stage)->Install(Handle("second")).value(), 2u);
   const LocalizationQueryOutcome out = (*stage)->QueryDescriptors(q.bearings_C, q.descriptors);
@@ -132,9 +132,9 @@ TEST_F(LocalizationStageTest, AReloadIsSwappedInAtTheNextQuery) {
 TEST_F(LocalizationStageTest, TooFewKeypointsOrNoMapIsNotAQuery) {
   auto stage = LocalizationStage::Create(Rig(T_I_C_), LocalizationStage::Options{}, &clock_);
   ASSERT_TRUE(stage.ok());
-  loc::FastNormalSampler rng(4);
-  const loc::SyntheticQuery q =
-      loc::GenerateSyntheticQuery(*map_, *model_, 60, loc::SyntheticQueryOptions{}, &rng);
+  sim::FastNormalSampler rng(4);
+  const sim::SyntheticQuery q =
+      sim::GenerateSyntheticQuery(*map_, *model_, 60, sim::SyntheticQueryOptions{}, &rng);
   EXPECT_FALSE((*stage)->QueryDescriptors(q.bearings_C, q.descriptors).queried);  // no map yet
   ASSERT_TRUE((*stage)->Install(Handle("m")).ok());
   const auto few = (*stage)->QueryDescriptors(std::span(q.bearings_C).first(10),

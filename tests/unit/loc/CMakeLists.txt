@@ -2,5 +2,4 @@ longmap_add_test(loc_test
   absolute_pose_ransac_test.cc binary_descriptor_test.cc binary_io_test.cc
   covisibility_filter_test.cc descriptor_projection_test.cc inverted_multi_index_test.cc
   kmeans_test.cc localization_map_test.cc localizer_test.cc p3p_test.cc pose_refinement_test.cc
-  synthetic_descriptors_test.cc
-  LIBS longmap::loc longmap_synthetic_map)
+  LIBS longmap::loc longmap::sim_loc longmap_synthetic_map)

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "shared/core/atomic_file.h"
-#include "shared/loc/synthetic_descriptors.h"
+#include "shared/sim/synthetic_descriptors.h"
 
 namespace longmap::loc {
 namespace {
@@ -21,8 +21,8 @@ struct TrackSet {
   std::vector<uint32_t> track_ids;
 };
 
-TrackSet MakeTracks(const AppearanceModel& model, int num_landmarks, int track_length,
-                    FastNormalSampler* rng) {
+TrackSet MakeTracks(const sim::AppearanceModel& model, int num_landmarks, int track_length,
+                    sim::FastNormalSampler* rng) {
   TrackSet set;
   std::vector<float> c(model.num_coefficients());
   std::vector<Descriptor> track(track_length);
@@ -45,8 +45,8 @@ struct RetrievalSet {
   std::vector<Descriptor> queries;
 };
 
-RetrievalSet MakeRetrievalSet(const AppearanceModel& model, int num_landmarks, int num_queries,
-                              double noise_scale, FastNormalSampler* rng) {
+RetrievalSet MakeRetrievalSet(const sim::AppearanceModel& model, int num_landmarks, int num_queries,
+                              double noise_scale, sim::FastNormalSampler* rng) {
   RetrievalSet set;
   std::vector<float> c(model.num_coefficients());
   std::vector<Descriptor> track(4);
@@ -106,8 +106,8 @@ std::function<float(size_t, size_t)> ProjectedDistance(const DescriptorProjectio
 class DescriptorProjectionTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    model_ = new AppearanceModel(AppearanceModelOptions{});
-    FastNormalSampler rng(21);
+    model_ = new sim::AppearanceModel(sim::AppearanceModelOptions{});
+    sim::FastNormalSampler rng(21);
     const TrackSet tracks = MakeTracks(*model_, 3000, 8, &rng);
     ProjectionTrainingOptions options;
     options.target_dimension = 32;
@@ -119,11 +119,11 @@ class DescriptorProjectionTest : public ::testing::Test {
     delete projection_;
     delete model_;
   }
-  static AppearanceModel* model_;
+  static sim::AppearanceModel* model_;
   static DescriptorProjection* projection_;
   static ProjectionTrainingSummary summary_;
 };
-AppearanceModel* DescriptorProjectionTest::model_ = nullptr;
+sim::AppearanceModel* DescriptorProjectionTest::model_ = nullptr;
 DescriptorProjection* DescriptorProjectionTest::projection_ = nullptr;
 ProjectionTrainingSummary DescriptorProjectionTest::summary_;
 
@@ -141,7 +141,7 @@ TEST_F(DescriptorProjectionTest, TrainingSummaryIsConsistent) {
 // the ROC-style measure (fraction of queries whose true match beats all but B non-matches) it
 // dominates at every budget tested.
 TEST_F(DescriptorProjectionTest, LearnedMetricBeatsRawHammingAtTheSameCandidateBudget) {
-  FastNormalSampler rng(22);
+  sim::FastNormalSampler rng(22);
   const RetrievalSet set = MakeRetrievalSet(*model_, 2000, 300, 2.0, &rng);
   std::vector<float> pq, pd;
   const auto projected = ProjectedDistance(*projection_, set, &pq, &pd);
@@ -162,7 +162,7 @@ TEST_F(DescriptorProjectionTest, LearnedMetricBeatsRawHammingAtTheSameCandidateB
 // what varies within a track): the learned one is the better candidate generator.
 TEST_F(DescriptorProjectionTest, TenLearnedDimensionsBeatTenPcaDimensions) {
   const DescriptorProjection learned10(projection_->matrix().topRows(10));
-  FastNormalSampler rng(23);
+  sim::FastNormalSampler rng(23);
   const RetrievalSet set = MakeRetrievalSet(*model_, 2000, 300, 1.0, &rng);
 
   Eigen::MatrixXd bits(static_cast<Eigen::Index>(set.database.size()), kDescriptorBits);
@@ -189,7 +189,7 @@ TEST_F(DescriptorProjectionTest, TenLearnedDimensionsBeatTenPcaDimensions) {
 }
 
 TEST_F(DescriptorProjectionTest, ProjectMatchesTheMatrixProduct) {
-  FastNormalSampler rng(24);
+  sim::FastNormalSampler rng(24);
   const TrackSet set = MakeTracks(*model_, 5, 2, &rng);
   std::vector<float> out(32);
   for (const Descriptor& d : set.descriptors) {

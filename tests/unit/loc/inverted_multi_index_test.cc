@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "shared/core/atomic_file.h"
-#include "shared/loc/synthetic_descriptors.h"
+#include "shared/sim/synthetic_descriptors.h"
 
 namespace longmap::loc {
 namespace {
@@ -17,8 +17,8 @@ namespace {
 class InvertedMultiIndexTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    const AppearanceModel model{AppearanceModelOptions{}};
-    FastNormalSampler rng(31);
+    const sim::AppearanceModel model{sim::AppearanceModelOptions{}};
+    sim::FastNormalSampler rng(31);
     db_ = new LocalizationDatabase;
     queries_ = new std::vector<Descriptor>;
     std::vector<float> c(model.num_coefficients());

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "shared/core/time.h"
-#include "shared/loc/synthetic_map.h"
+#include "shared/sim/synthetic_map.h"
 #include "tests/testing/pose_matchers.h"
 
 namespace longmap::loc {
@@ -14,11 +14,11 @@ namespace {
 class LocalizerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    model_ = new AppearanceModel(AppearanceModelOptions{});
-    SyntheticMapOptions options;
+    model_ = new sim::AppearanceModel(sim::AppearanceModelOptions{});
+    sim::SyntheticMapOptions options;
     options.num_keyframes = 400;
     options.num_landmarks = 5000;
-    map_ = new SyntheticMap(GenerateSyntheticMap(options, *model_));
+    map_ = new sim::SyntheticMap(sim::GenerateSyntheticMap(options, *model_));
     const LocalizationDatabase& db = map_->database;
     auto projection = DescriptorProjection::Train(db.descriptors, db.landmark_of, ProjectionTrainingOptions{});
     ASSERT_TRUE(projection.ok()) << projection.status().ToString();
@@ -34,23 +34,23 @@ class LocalizerTest : public ::testing::Test {
     delete map_;
     delete model_;
   }
-  static AppearanceModel* model_;
-  static SyntheticMap* map_;
+  static sim::AppearanceModel* model_;
+  static sim::SyntheticMap* map_;
   static InvertedMultiIndex* index_;
 };
-AppearanceModel* LocalizerTest::model_ = nullptr;
-SyntheticMap* LocalizerTest::map_ = nullptr;
+sim::AppearanceModel* LocalizerTest::model_ = nullptr;
+sim::SyntheticMap* LocalizerTest::map_ = nullptr;
 InvertedMultiIndex* LocalizerTest::index_ = nullptr;
 
 TEST_F(LocalizerTest, LocalizesQueriesNearTheMapAndReportsEveryStage) {
   core::ManualClock clock;  // timings are not asserted; a manual clock keeps them exactly 0
   auto localizer = Localizer::Create(index_, map_->database.p_G_landmarks, LocalizerOptions{}, &clock);
   ASSERT_TRUE(localizer.ok()) << localizer.status().ToString();
-  FastNormalSampler rng(77);
+  sim::FastNormalSampler rng(77);
   const core::SE3 T_I_C = core::SE3::Exp((core::Vector6d() << 0.05, 0.0, -0.02, 0.0, 0.0, 1.5707).finished());
   int localized = 0;
   for (uint32_t keyframe : {40u, 150u, 260u, 350u}) {
-    const SyntheticQuery q = GenerateSyntheticQuery(*map_, *model_, keyframe, SyntheticQueryOptions{}, &rng);
+    const sim::SyntheticQuery q = sim::GenerateSyntheticQuery(*map_, *model_, keyframe, sim::SyntheticQueryOptions{}, &rng);
     LocalizationQuery query;
     query.bearings_C = q.bearings_C;
     query.descriptors = q.descriptors;
@@ -80,12 +80,12 @@ TEST_F(LocalizerTest, LocalizesQueriesNearTheMapAndReportsEveryStage) {
 TEST_F(LocalizerTest, RejectsAFrameOfUnmappedStructure) {
   auto localizer = Localizer::Create(index_, map_->database.p_G_landmarks, LocalizerOptions{});
   ASSERT_TRUE(localizer.ok());
-  FastNormalSampler rng(78);
-  SyntheticQueryOptions unmapped;
+  sim::FastNormalSampler rng(78);
+  sim::SyntheticQueryOptions unmapped;
   unmapped.num_map_keypoints = 0;
   unmapped.num_distractors = 700;
   for (int i = 0; i < 5; ++i) {
-    const SyntheticQuery q = GenerateSyntheticQuery(*map_, *model_, 100 + 50 * i, unmapped, &rng);
+    const sim::SyntheticQuery q = sim::GenerateSyntheticQuery(*map_, *model_, 100 + 50 * i, unmapped, &rng);
     LocalizationQuery query;
     query.bearings_C = q.bearings_C;
     query.descriptors = q.descriptors;

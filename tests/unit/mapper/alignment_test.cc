@@ -6,7 +6,7 @@
 
 #include "mapper/alignment/mission_alignment.h"
 #include "mapper/alignment/transform_ransac.h"
-#include "mapper/build_pipeline/synthetic_sessions.h"
+#include "mapper/synthetic/synthetic_sessions.h"
 #include "shared/core/so3.h"
 #include "shared/map/consistency.h"
 #include "tests/testing/pose_matchers.h"
@@ -114,15 +114,15 @@ TEST(TransformRansacTest, InvalidOptionsNameTheField) {
 }
 
 // The true T_G_M of mission k when mission 0 (drift-free at its start) defines G.
-core::SE3 TrueTGM(const build_pipeline::SyntheticSessions& s, size_t k) {
+core::SE3 TrueTGM(const synthetic::SyntheticSessions& s, size_t k) {
   return s.true_T_W_M.at(s.missions[0]).Inverse() * s.true_T_W_M.at(s.missions[k]);
 }
 
 TEST(MissionAlignmentTest, RecoversTheKnownTransformBetweenTwoMissions) {
-  build_pipeline::SyntheticSessionsOptions options;
+  synthetic::SyntheticSessionsOptions options;
   options.sessions = {{0.0, 0.4, 0.0, {0, 0, 0}}, {0.15, 0.4, 1.1, {4.0, -3.0, 0.0}}};
   map::IdGenerator ids(11);
-  auto sessions = build_pipeline::BuildSyntheticSessions(options, &ids);
+  auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
   ASSERT_TRUE(sessions.ok()) << sessions.status().ToString();
   map::Map& map = sessions->map;
   map.MutableMission(sessions->missions[0]).base_frame_known = true;
@@ -144,13 +144,13 @@ TEST(MissionAlignmentTest, RecoversTheKnownTransformBetweenTwoMissions) {
 
 TEST(MissionAlignmentTest, AnchorsThroughASingleOverlapAndReportsTheIsolatedMission) {
   // Wall arcs seen (turns): s0 -0.06..0.26, s1 0.06..0.44, s2 0.27..0.64 (only s1), s3 0.69..0.91.
-  build_pipeline::SyntheticSessionsOptions options;
+  synthetic::SyntheticSessionsOptions options;
   options.sessions = {{0.0, 0.2, 0.0, {0, 0, 0}},
                       {0.12, 0.26, -0.6, {2.0, 1.0, 0.0}},
                       {0.33, 0.25, 2.0, {-5.0, 3.0, 0.2}},
                       {0.75, 0.1, 0.3, {1.0, 1.0, 0.0}}};
   map::IdGenerator ids(12);
-  auto sessions = build_pipeline::BuildSyntheticSessions(options, &ids);
+  auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
   ASSERT_TRUE(sessions.ok()) << sessions.status().ToString();
   map::Map& map = sessions->map;
   // No mission known: the first becomes the reference.
@@ -179,10 +179,10 @@ TEST(MissionAlignmentTest, AnchorsThroughASingleOverlapAndReportsTheIsolatedMiss
 
 TEST(MissionAlignmentTest, AnIsolatedFirstMissionDoesNotLeaveTheOthersUnanchored) {
   // s0 sees the wall arc 0.44..0.66 turns alone; s1 and s2 overlap each other on 0.84..0.96.
-  build_pipeline::SyntheticSessionsOptions options;
+  synthetic::SyntheticSessionsOptions options;
   options.sessions = {{0.5, 0.1, 0.0, {0, 0, 0}}, {0.75, 0.15, 0.4, {1.0, 0.0, 0.0}}, {0.85, 0.2, -1.0, {0.0, 2.0, 0.0}}};
   map::IdGenerator ids(14);
-  auto sessions = build_pipeline::BuildSyntheticSessions(options, &ids);
+  auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
   ASSERT_TRUE(sessions.ok());
   map::Map& map = sessions->map;
   const core::SE3 T_G_M1_before = map.mission(sessions->missions[1]).T_G_M;
@@ -202,13 +202,13 @@ TEST(MissionAlignmentTest, AnIsolatedFirstMissionDoesNotLeaveTheOthersUnanchored
 }
 
 TEST(MissionAlignmentTest, DriftingMissionIsAlignedWithinItsDrift) {
-  build_pipeline::SyntheticSessionsOptions options;
+  synthetic::SyntheticSessionsOptions options;
   options.sessions = {{0.0, 0.5, 0.0, {0, 0, 0}}, {0.2, 0.5, 0.4, {1.0, 2.0, 0.0}}};
   options.step_translation_sigma_m = 0.003;
   options.step_rotation_sigma_rad = 0.001;
   options.step_yaw_bias_rad = 0.0003;
   map::IdGenerator ids(13);
-  auto sessions = build_pipeline::BuildSyntheticSessions(options, &ids);
+  auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
   ASSERT_TRUE(sessions.ok());
   auto report = AlignMissions(&sessions->map, MissionAlignmentOptions{});
   ASSERT_TRUE(report.ok());

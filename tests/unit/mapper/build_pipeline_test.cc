@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mapper/build_pipeline/build_pipeline.h"
-#include "mapper/build_pipeline/synthetic_sessions.h"
+#include "mapper/synthetic/synthetic_sessions.h"
 #include "mapper/join.h"
 #include "shared/map/consistency.h"
 
@@ -57,20 +57,20 @@ TEST(BuildPipelineOptionsTest, UnknownKeysAndStepsAreErrors) {
 
 // Three drifting sessions of one world, each its own map (as `longmap ingest` writes them): two
 // overlap the first, the last revisits its own start.
-std::vector<map::Map> SessionMaps(std::vector<SyntheticSessions>* truth) {
-  const std::vector<SyntheticSessionSpec> specs = {{0.0, 0.6, 0.0, {0, 0, 0}},
+std::vector<map::Map> SessionMaps(std::vector<synthetic::SyntheticSessions>* truth) {
+  const std::vector<synthetic::SyntheticSessionSpec> specs = {{0.0, 0.6, 0.0, {0, 0, 0}},
                                                    {0.3, 0.6, 1.2, {3.0, -2.0, 0.0}},
                                                    {0.5, 1.25, -0.8, {-4.0, 1.0, 0.1}}};
   std::vector<map::Map> maps;
   for (size_t k = 0; k < specs.size(); ++k) {
-    SyntheticSessionsOptions options;
+    synthetic::SyntheticSessionsOptions options;
     options.sessions = {specs[k]};
     options.step_translation_sigma_m = 0.003;
     options.step_rotation_sigma_rad = 0.001;
     options.step_yaw_bias_rad = 0.0004 * (k % 2 == 0 ? 1.0 : -1.0);
     options.seed = 41;  // the same world in every session (the world is drawn first)
     map::IdGenerator ids(100 + k);
-    auto sessions = BuildSyntheticSessions(options, &ids);
+    auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
     LONGMAP_CHECK(sessions.ok(), sessions.status().ToString());
     maps.push_back(sessions->map);
     truth->push_back(std::move(sessions).value());
@@ -79,12 +79,12 @@ std::vector<map::Map> SessionMaps(std::vector<SyntheticSessions>* truth) {
 }
 
 TEST(BuildPipelineTest, ReducesTheVertexAteOfDriftingSessions) {
-  std::vector<SyntheticSessions> truth;
+  std::vector<synthetic::SyntheticSessions> truth;
   std::vector<map::Map> maps = SessionMaps(&truth);
 
   // Reference: the sessions at their true base frames, so that only their drift is in the ATE.
   map::Map reference;
-  for (const SyntheticSessions& s : truth) {
+  for (const synthetic::SyntheticSessions& s : truth) {
     map::Map copy = s.map;
     for (const map::MissionId& m : s.missions) {
       copy.MutableMission(m).T_G_M = s.true_T_W_M.at(m);
@@ -120,7 +120,7 @@ TEST(BuildPipelineTest, ReducesTheVertexAteOfDriftingSessions) {
 }
 
 TEST(BuildPipelineTest, AFailingStepIsNamed) {
-  std::vector<SyntheticSessions> truth;
+  std::vector<synthetic::SyntheticSessions> truth;
   std::vector<map::Map> maps = SessionMaps(&truth);
   BuildPipelineOptions options;
   options.steps = {"optimize"};  // the synthetic maps have no IMU edges

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mapper/build_pipeline/synthetic_sessions.h"
+#include "mapper/synthetic/synthetic_sessions.h"
 #include "mapper/landmark_merging/landmark_merging.h"
 #include "mapper/loop_closure/loop_detection.h"
 #include "shared/map/consistency.h"
@@ -13,12 +13,12 @@ namespace longmap::landmark_merging {
 namespace {
 
 // Two overlapping missions with their true base frames (G = W), known.
-build_pipeline::SyntheticSessions AlignedSessions(uint64_t seed) {
-  build_pipeline::SyntheticSessionsOptions options;
+synthetic::SyntheticSessions AlignedSessions(uint64_t seed) {
+  synthetic::SyntheticSessionsOptions options;
   options.sessions = {{0.0, 0.4, 0.0, {0, 0, 0}}, {0.1, 0.4, 0.9, {2.0, -1.0, 0.0}}};
   options.seed = seed;
   map::IdGenerator ids(seed);
-  auto sessions = build_pipeline::BuildSyntheticSessions(options, &ids);
+  auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
   LONGMAP_CHECK(sessions.ok(), sessions.status().ToString());
   for (const map::MissionId& m : sessions->missions) {
     sessions->map.MutableMission(m).T_G_M = sessions->true_T_W_M.at(m);
@@ -40,7 +40,7 @@ void ExpectOneWorldPointPerLandmark(const map::Map& map) {
 }
 
 TEST(LandmarkMergingTest, MergesDetectedMatchesAndLosesNoObservation) {
-  build_pipeline::SyntheticSessions sessions = AlignedSessions(31);
+  synthetic::SyntheticSessions sessions = AlignedSessions(31);
   map::Map& map = sessions.map;
   const size_t observations_before = map.num_observations();
   const size_t landmarks_before = map.num_landmarks();
@@ -68,7 +68,7 @@ TEST(LandmarkMergingTest, MergesDetectedMatchesAndLosesNoObservation) {
 }
 
 TEST(LandmarkMergingTest, CrossMissionMergeReExpressesThePositionInTheKeptFrame) {
-  build_pipeline::SyntheticSessions sessions = AlignedSessions(32);
+  synthetic::SyntheticSessions sessions = AlignedSessions(32);
   map::Map& map = sessions.map;
   // Ground-truth matches: landmarks of the two missions on the same world point, first such pair.
   std::map<int, map::LandmarkId> of_mission0;
@@ -116,7 +116,7 @@ TEST(LandmarkMergingTest, CrossMissionMergeReExpressesThePositionInTheKeptFrame)
 }
 
 TEST(LandmarkMergingTest, DistantAndMissingMatchesAreRejected) {
-  build_pipeline::SyntheticSessions sessions = AlignedSessions(33);
+  synthetic::SyntheticSessions sessions = AlignedSessions(33);
   map::Map& map = sessions.map;
   // Two landmarks of different world points far apart, and one id that does not exist.
   map::LandmarkId first, far;

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mapper/build_pipeline/synthetic_sessions.h"
+#include "mapper/synthetic/synthetic_sessions.h"
 #include "mapper/loop_closure/loop_detection.h"
 #include "mapper/loop_closure/relaxation.h"
 #include "shared/eval/alignment.h"
@@ -18,15 +18,15 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // One mission driving 1.3 turns of the ring: the last 0.3 turn revisits the start after one turn
 // (12.6 s > the 10 s separation), with odometry drift so that relaxation has something to fix.
-build_pipeline::SyntheticSessions Revisiting(double length_turns, uint64_t seed) {
-  build_pipeline::SyntheticSessionsOptions options;
+synthetic::SyntheticSessions Revisiting(double length_turns, uint64_t seed) {
+  synthetic::SyntheticSessionsOptions options;
   options.sessions = {{0.0, length_turns, 0.0, {0, 0, 0}}};
   options.step_translation_sigma_m = 0.003;
   options.step_rotation_sigma_rad = 0.001;
   options.step_yaw_bias_rad = 0.0005;
   options.seed = seed;
   map::IdGenerator ids(seed);
-  auto sessions = build_pipeline::BuildSyntheticSessions(options, &ids);
+  auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
   LONGMAP_CHECK(sessions.ok(), sessions.status().ToString());
   return std::move(sessions).value();
 }
@@ -46,7 +46,7 @@ double VertexAteRmse(const map::Map& map) {
 }
 
 TEST(LoopDetectionTest, FindsThePlantedRevisitsAndNothingElse) {
-  const build_pipeline::SyntheticSessions sessions = Revisiting(1.3, 21);
+  const synthetic::SyntheticSessions sessions = Revisiting(1.3, 21);
   const map::Map& map = sessions.map;
   auto result = DetectLoopClosures(map, LoopDetectionOptions{});
   ASSERT_TRUE(result.ok()) << result.status().ToString();
@@ -73,7 +73,7 @@ TEST(LoopDetectionTest, FindsThePlantedRevisitsAndNothingElse) {
 }
 
 TEST(LoopDetectionTest, NoRevisitNoLoop) {
-  const build_pipeline::SyntheticSessions sessions = Revisiting(0.8, 22);
+  const synthetic::SyntheticSessions sessions = Revisiting(0.8, 22);
   auto result = DetectLoopClosures(sessions.map, LoopDetectionOptions{});
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_GT(result->queried_frames, 100);
@@ -82,9 +82,9 @@ TEST(LoopDetectionTest, NoRevisitNoLoop) {
 }
 
 TEST(LoopDetectionTest, WithoutAnAnchoredMissionDetectionFails) {
-  build_pipeline::SyntheticSessionsOptions options;  // two missions, neither anchored
+  synthetic::SyntheticSessionsOptions options;  // two missions, neither anchored
   map::IdGenerator ids(5);
-  auto sessions = build_pipeline::BuildSyntheticSessions(options, &ids);
+  auto sessions = synthetic::BuildSyntheticSessions(options, &ids);
   ASSERT_TRUE(sessions.ok());
   const auto result = DetectLoopClosures(sessions->map, LoopDetectionOptions{});
   ASSERT_FALSE(result.ok());
@@ -92,7 +92,7 @@ TEST(LoopDetectionTest, WithoutAnAnchoredMissionDetectionFails) {
 }
 
 TEST(RelaxationTest, LoopsReduceTheDriftAndAPlantedFalseLoopIsSwitchedOff) {
-  build_pipeline::SyntheticSessions sessions = Revisiting(1.3, 23);
+  synthetic::SyntheticSessions sessions = Revisiting(1.3, 23);
   map::Map& map = sessions.map;
   const double ate_before = VertexAteRmse(map);
   // A false loop: the first vertex "seen" again half a turn later, 12 m away, as if at the start.
@@ -119,7 +119,7 @@ TEST(RelaxationTest, LoopsReduceTheDriftAndAPlantedFalseLoopIsSwitchedOff) {
 }
 
 TEST(RelaxationTest, LandmarksFollowTheirFirstObserver) {
-  build_pipeline::SyntheticSessions sessions = Revisiting(0.2, 24);
+  synthetic::SyntheticSessions sessions = Revisiting(0.2, 24);
   map::Map& map = sessions.map;
   std::unordered_map<map::VertexId, core::SE3> before;
   for (const auto& [id, v] : map.vertices()) before.emplace(id, v.T_M_I);

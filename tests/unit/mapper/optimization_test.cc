@@ -1,7 +1,7 @@
-// Full-batch VI optimization on small synthetic maps with known truth (synthetic_vi_map.h): the
-// generator itself agrees with the truth, a perturbed map returns to the truth within the noise,
-// the gauge vertex does not move, planted outliers are rejected, free base frames are recovered,
-// and bad input is refused with its message.
+// Full-batch VI optimization on small synthetic maps with known truth
+// (mapper/synthetic/synthetic_vi_map.h): the generator itself agrees with the truth, a perturbed
+// map returns to the truth within the noise, the gauge vertex does not move, planted outliers are
+// rejected, free base frames are recovered, and bad input is refused with its message.
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "mapper/optimization/gauge_manifold.h"
-#include "mapper/optimization/synthetic_vi_map.h"
+#include "mapper/synthetic/synthetic_vi_map.h"
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "shared/core/so3.h"
 #include "shared/map/consistency.h"
@@ -22,8 +22,8 @@
 namespace longmap::mapper {
 namespace {
 
-SyntheticViMapOptions SmallMap(int missions) {
-  SyntheticViMapOptions o;
+synthetic::SyntheticViMapOptions SmallMap(int missions) {
+  synthetic::SyntheticViMapOptions o;
   o.num_missions = missions;
   o.keyframes = 60 * missions;
   o.landmarks = 1500;
@@ -34,7 +34,7 @@ SyntheticViMapOptions SmallMap(int missions) {
   return o;
 }
 
-SyntheticViMapOptions Perturbed(SyntheticViMapOptions o) {
+synthetic::SyntheticViMapOptions Perturbed(synthetic::SyntheticViMapOptions o) {
   o.position_noise_m = 0.1;
   o.rotation_noise_rad = 0.02;
   o.velocity_noise_mps = 0.1;
@@ -52,7 +52,7 @@ struct Errors {
   double landmark_median_m = 0.0;
 };
 
-Errors ErrorsAgainstTruth(const SyntheticViMap& s) {
+Errors ErrorsAgainstTruth(const synthetic::SyntheticViMap& s) {
   Errors e;
   double p2 = 0.0, v2 = 0.0, ba2 = 0.0, bg2 = 0.0;
   for (const auto& [id, truth] : s.true_states) {
@@ -89,10 +89,10 @@ VisualInertialOptions TestOptions() {
 
 TEST(SyntheticViMap, AgreesWithItsTruth) {
   map::IdGenerator ids(1);
-  SyntheticViMapOptions options = SmallMap(2);
+  synthetic::SyntheticViMapOptions options = SmallMap(2);
   options.pixel_noise_px = 0.0;
   options.imu_noise = false;
-  const SyntheticViMap s = BuildSyntheticViMap(options, &ids).value();
+  const synthetic::SyntheticViMap s = synthetic::BuildSyntheticViMap(options, &ids).value();
   ASSERT_TRUE(map::CheckConsistency(s.map).ok());
   EXPECT_EQ(s.map.num_vertices(), 120u);
   // ~120 observations per keyframe, as asked (the ones of dropped landmarks aside).
@@ -134,8 +134,8 @@ TEST(SyntheticViMap, AgreesWithItsTruth) {
 // From a perturbed start the optimizer must reach the same minimum.
 TEST(OptimizeVisualInertial, ReachesTheTruthsOptimumFromAPerturbedMapWithTheGaugeVertexFixed) {
   map::IdGenerator truth_ids(2), perturbed_ids(2);  // same ids, same truth, same noise draws
-  SyntheticViMap reference = BuildSyntheticViMap(SmallMap(2), &truth_ids).value();
-  SyntheticViMap s = BuildSyntheticViMap(Perturbed(SmallMap(2)), &perturbed_ids).value();
+  synthetic::SyntheticViMap reference = synthetic::BuildSyntheticViMap(SmallMap(2), &truth_ids).value();
+  synthetic::SyntheticViMap s = synthetic::BuildSyntheticViMap(Perturbed(SmallMap(2)), &perturbed_ids).value();
   // Tilt the gauge vertex: roll and pitch are observable (gravity) and must come back; its
   // position and yaw are the gauge and must not move at all.
   const map::VertexId first = s.map.MissionVertices(s.map.mission_ids()[0]).front();
@@ -205,7 +205,7 @@ TEST(OptimizeVisualInertial, ReachesTheTruthsOptimumFromAPerturbedMapWithTheGaug
 
 TEST(OptimizeVisualInertial, RejectsPlantedOutliersAndUnlinksThem) {
   map::IdGenerator ids(3);
-  SyntheticViMap s = BuildSyntheticViMap(Perturbed(SmallMap(1)), &ids).value();
+  synthetic::SyntheticViMap s = synthetic::BuildSyntheticViMap(Perturbed(SmallMap(1)), &ids).value();
   // Move 2% of the keypoints of good landmarks by 40 px: gross mismatches.
   std::mt19937 rng(5);
   std::set<std::pair<map::VertexId, int>> planted;
@@ -241,7 +241,7 @@ TEST(OptimizeVisualInertial, RejectsPlantedOutliersAndUnlinksThem) {
 
 TEST(OptimizeVisualInertial, OptimizedBaseFramesRecoverTheTrueAlignment) {
   map::IdGenerator ids(4);
-  SyntheticViMap s = BuildSyntheticViMap(SmallMap(2), &ids).value();
+  synthetic::SyntheticViMap s = synthetic::BuildSyntheticViMap(SmallMap(2), &ids).value();
   const map::MissionId m0 = s.map.mission_ids()[0], m1 = s.map.mission_ids()[1];
   const core::SE3 true_T_G_M1 = s.map.mission(m1).T_G_M;
   const core::SE3 T_G_M0 = s.map.mission(m0).T_G_M;
@@ -262,7 +262,7 @@ TEST(OptimizeVisualInertial, OptimizedBaseFramesRecoverTheTrueAlignment) {
 
 TEST(OptimizeVisualInertial, LeavesOutMissionsWithoutABaseFrameAndRefusesBadInput) {
   map::IdGenerator ids(5);
-  SyntheticViMap s = BuildSyntheticViMap(SmallMap(2), &ids).value();
+  synthetic::SyntheticViMap s = synthetic::BuildSyntheticViMap(SmallMap(2), &ids).value();
   const map::MissionId m1 = s.map.mission_ids()[1];
   s.map.MutableMission(m1).base_frame_known = false;
   const map::VertexId some = s.map.MissionVertices(m1)[5];

@@ -9,7 +9,7 @@
 
 #include "mapper/posegraph/g2o_io.h"
 #include "mapper/posegraph/se2.h"
-#include "mapper/posegraph/synthetic_pose_graph.h"
+#include "mapper/synthetic/synthetic_pose_graph.h"
 #include "shared/core/so3.h"
 #include "tests/testing/pose_matchers.h"
 
@@ -97,11 +97,11 @@ void ExpectRoundTrip(const PoseGraph& original) {
 
 TEST(G2o, RoundTripsSynthetic2dAnd3dGraphs) {
   for (const GraphDimension dimension : {GraphDimension::k2d, GraphDimension::k3d}) {
-    SyntheticPoseGraphOptions options;
+    synthetic::SyntheticPoseGraphOptions options;
     options.dimension = dimension;
     options.num_vertices = 200;
     options.false_loop_fraction = 0.2;
-    SyntheticPoseGraph synthetic = MakeSyntheticPoseGraph(options).value();
+    synthetic::SyntheticPoseGraph synthetic = synthetic::MakeSyntheticPoseGraph(options).value();
     synthetic.graph.vertices.at(3).fixed = true;
     synthetic.graph.vertices.at(0).fixed = true;
     synthetic.graph.edges[5].information(0, 1) = synthetic.graph.edges[5].information(1, 0) = 7.0;
@@ -112,9 +112,9 @@ TEST(G2o, RoundTripsSynthetic2dAnd3dGraphs) {
 TEST(G2o, WriteAndReadAFile) {
   const std::string path =
       (std::filesystem::temp_directory_path() / "longmap_posegraph_g2o_test.g2o").string();
-  SyntheticPoseGraphOptions options;
+  synthetic::SyntheticPoseGraphOptions options;
   options.num_vertices = 20;
-  const PoseGraph graph = MakeSyntheticPoseGraph(options).value().graph;
+  const PoseGraph graph = synthetic::MakeSyntheticPoseGraph(options).value().graph;
   ASSERT_TRUE(WriteG2o(graph, path).ok());
   const core::Expected<PoseGraph> read = ReadG2o(path);
   ASSERT_TRUE(read.ok()) << read.status().ToString();

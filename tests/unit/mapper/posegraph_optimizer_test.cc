@@ -13,7 +13,7 @@
 #include "mapper/posegraph/initialization.h"
 #include "mapper/posegraph/optimizer.h"
 #include "mapper/posegraph/residuals.h"
-#include "mapper/posegraph/synthetic_pose_graph.h"
+#include "mapper/synthetic/synthetic_pose_graph.h"
 #include "shared/eval/alignment.h"
 #include "shared/eval/ate.h"
 #include "tests/testing/pose_matchers.h"
@@ -34,15 +34,15 @@ double AteRmse(const PoseGraph& graph, const std::vector<core::SE3>& truth) {
   return eval::ComputeAte(p_gt, aligned).stats_m.rmse;
 }
 
-SyntheticPoseGraph MakeGraph(GraphDimension dimension, int vertices, double false_fraction = 0.0,
+synthetic::SyntheticPoseGraph MakeGraph(GraphDimension dimension, int vertices, double false_fraction = 0.0,
                              uint64_t seed = 1) {
-  SyntheticPoseGraphOptions options;
+  synthetic::SyntheticPoseGraphOptions options;
   options.dimension = dimension;
   options.num_vertices = vertices;
   options.false_loop_fraction = false_fraction;
   options.seed = seed;
   if (dimension == GraphDimension::k2d) options.loop_probability = 0.5;
-  return MakeSyntheticPoseGraph(options).value();
+  return synthetic::MakeSyntheticPoseGraph(options).value();
 }
 
 PoseGraphSolveSummary Solve(PoseGraph* graph, RobustKernel robust, int max_iterations = 100) {
@@ -64,7 +64,7 @@ double DegreesOfFreedom(const PoseGraph& graph) {
 class CleanGraph : public ::testing::TestWithParam<GraphDimension> {};
 
 TEST_P(CleanGraph, OdometryStartReachesTheOptimumWithTheExpectedChiSquare) {
-  SyntheticPoseGraph synthetic = MakeGraph(GetParam(), 600);
+  synthetic::SyntheticPoseGraph synthetic = MakeGraph(GetParam(), 600);
   PoseGraph& graph = synthetic.graph;
   const double initial_ate_m = AteRmse(graph, synthetic.truth);
   const PoseGraphSolveSummary summary = Solve(&graph, RobustKernel::kNone);
@@ -96,12 +96,12 @@ class FalseLoops : public ::testing::TestWithParam<GraphDimension> {};
 
 TEST_P(FalseLoops, SwitchableConstraintsKeepTheCleanAccuracyWhereThePlainSolveBreaks) {
   constexpr int kVertices = 400;
-  SyntheticPoseGraph clean = MakeGraph(GetParam(), kVertices, 0.0, 2);
+  synthetic::SyntheticPoseGraph clean = MakeGraph(GetParam(), kVertices, 0.0, 2);
   Solve(&clean.graph, RobustKernel::kNone);
   const double clean_ate_m = AteRmse(clean.graph, clean.truth);
 
   // The same graph (same seed: same truth, odometry and true loops) plus 20% false loops.
-  const SyntheticPoseGraph corrupted = MakeGraph(GetParam(), kVertices, /*false_fraction=*/0.2, 2);
+  const synthetic::SyntheticPoseGraph corrupted = MakeGraph(GetParam(), kVertices, /*false_fraction=*/0.2, 2);
   ASSERT_EQ(corrupted.true_loops, clean.true_loops);
   ASSERT_GT(corrupted.false_loops, 30u);
   PoseGraph plain = corrupted.graph;
@@ -145,19 +145,19 @@ INSTANTIATE_TEST_SUITE_P(Dimensions, FalseLoops,
                          [](const auto& info) { return GraphDimensionName(info.param); });
 
 // Large rotation drift: 0.2 rad per step of odometry rotation noise.
-SyntheticPoseGraph HardGraph(GraphDimension dimension) {
-  SyntheticPoseGraphOptions options;
+synthetic::SyntheticPoseGraph HardGraph(GraphDimension dimension) {
+  synthetic::SyntheticPoseGraphOptions options;
   options.dimension = dimension;
   options.num_vertices = 400;
   options.rotation_sigma_rad = 0.2;
   options.translation_sigma_m = 0.05;
   options.seed = 3;
   if (dimension == GraphDimension::k2d) options.loop_probability = 0.5;
-  return MakeSyntheticPoseGraph(options).value();
+  return synthetic::MakeSyntheticPoseGraph(options).value();
 }
 
 // The global optimum, as far as a test can know it: the minimum reached from the truth.
-double OptimumFromTruth(const SyntheticPoseGraph& synthetic) {
+double OptimumFromTruth(const synthetic::SyntheticPoseGraph& synthetic) {
   PoseGraph graph = synthetic.graph;
   for (auto& [id, vertex] : graph.vertices) vertex.T_W_V = synthetic.truth[id];
   return Solve(&graph, RobustKernel::kNone).final_cost;
@@ -165,10 +165,10 @@ double OptimumFromTruth(const SyntheticPoseGraph& synthetic) {
 
 TEST(ChordalInitialization, NoiseFreeGraphIsRecoveredExactly) {
   for (const GraphDimension dimension : {GraphDimension::k2d, GraphDimension::k3d}) {
-    SyntheticPoseGraphOptions options;
+    synthetic::SyntheticPoseGraphOptions options;
     options.dimension = dimension;
     options.num_vertices = 200;
-    SyntheticPoseGraph synthetic = MakeSyntheticPoseGraph(options).value();
+    synthetic::SyntheticPoseGraph synthetic = synthetic::MakeSyntheticPoseGraph(options).value();
     for (size_t k = 0; k < synthetic.graph.edges.size(); ++k) {  // exact measurements
       PoseGraphEdge& e = synthetic.graph.edges[k];
       e.T_from_to = synthetic.truth[e.from].Inverse() * synthetic.truth[e.to];
@@ -186,7 +186,7 @@ TEST(ChordalInitialization, NoiseFreeGraphIsRecoveredExactly) {
 }
 
 TEST(ChordalInitialization, GetsA2dGraphWithLargeRotationDriftToTheOptimumWhereOdometryDoesNot) {
-  const SyntheticPoseGraph synthetic = HardGraph(GraphDimension::k2d);
+  const synthetic::SyntheticPoseGraph synthetic = HardGraph(GraphDimension::k2d);
   const double optimum = OptimumFromTruth(synthetic);
   PoseGraph odometry = synthetic.graph, chordal = synthetic.graph;
   ASSERT_TRUE(InitializePoseGraph(InitMethod::kOdometry, &odometry).ok());
@@ -202,7 +202,7 @@ TEST(ChordalInitialization, GetsA2dGraphWithLargeRotationDriftToTheOptimumWhereO
 TEST(ChordalInitialization, Starts3dSphereWithLargeRotationDriftNearTheOptimum) {
   // On the densely looped sphere both starts converge; chordal starts ~300x closer (cost) and
   // needs fewer iterations.
-  const SyntheticPoseGraph synthetic = HardGraph(GraphDimension::k3d);
+  const synthetic::SyntheticPoseGraph synthetic = HardGraph(GraphDimension::k3d);
   const double optimum = OptimumFromTruth(synthetic);
   PoseGraph odometry = synthetic.graph, chordal = synthetic.graph;
   ASSERT_TRUE(InitializePoseGraph(InitMethod::kOdometry, &odometry).ok());
@@ -216,9 +216,9 @@ TEST(ChordalInitialization, Starts3dSphereWithLargeRotationDriftNearTheOptimum) 
 }
 
 TEST(Initialization, FileNeedsEveryPoseAndOdometryNeedsAChain) {
-  SyntheticPoseGraphOptions options;
+  synthetic::SyntheticPoseGraphOptions options;
   options.num_vertices = 20;
-  PoseGraph graph = MakeSyntheticPoseGraph(options).value().graph;
+  PoseGraph graph = synthetic::MakeSyntheticPoseGraph(options).value().graph;
   graph.vertices.at(7).has_pose = false;
   EXPECT_EQ(InitializePoseGraph(InitMethod::kFile, &graph).message(),
             "file initialization: vertex 7 has no pose (no VERTEX line); use odometry or chordal");
@@ -234,7 +234,7 @@ TEST(Initialization, FileNeedsEveryPoseAndOdometryNeedsAChain) {
 }
 
 TEST(Optimizer, HoldsFixedVerticesAndRejectsBadOptions) {
-  SyntheticPoseGraph synthetic = MakeGraph(GraphDimension::k3d, 100);
+  synthetic::SyntheticPoseGraph synthetic = MakeGraph(GraphDimension::k3d, 100);
   PoseGraph& graph = synthetic.graph;
   graph.vertices.at(0).fixed = true;
   graph.vertices.at(50).fixed = true;

@@ -11,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mapper/optimization/synthetic_vi_map.h"
+#include "mapper/synthetic/synthetic_vi_map.h"
 #include "mapper/summarization/coverage_selection.h"
 #include "mapper/summarization/landmark_summarization.h"
 #include "shared/map/consistency.h"
@@ -116,18 +116,18 @@ TEST(SelectLandmarks, RefusesMalformedProblems) {
             "summarize: slack weight must be > 0, got 0.000000");
 }
 
-SyntheticViMap SmallMap(uint64_t seed) {
+synthetic::SyntheticViMap SmallMap(uint64_t seed) {
   map::IdGenerator ids(seed);
-  SyntheticViMapOptions o;
+  synthetic::SyntheticViMapOptions o;
   o.keyframes = 100;
   o.landmarks = 4000;
   o.observations = 150 * o.keyframes;
   o.seed = seed;
-  return BuildSyntheticViMap(o, &ids).value();
+  return synthetic::BuildSyntheticViMap(o, &ids).value();
 }
 
 TEST(SummarizeLandmarks, KeepsNLandmarksCoveringEveryKeyframeAndAConsistentMap) {
-  SyntheticViMap s = SmallMap(31);
+  synthetic::SyntheticViMap s = SmallMap(31);
   map::Map& map = s.map;
   int64_t candidates = 0;
   for (const auto& [id, l] : map.landmarks()) candidates += l.quality != map::LandmarkQuality::kBad;
@@ -162,7 +162,7 @@ TEST(SummarizeLandmarks, KeepsNLandmarksCoveringEveryKeyframeAndAConsistentMap) 
 // observed candidates, fewest_descriptors the N least observed (so the fewest descriptors).
 TEST(SummarizeLandmarks, TheScoreDecidesOnceCoverageIsMet) {
   for (const SummarizationScore score : {SummarizationScore::kObservations, SummarizationScore::kFewestDescriptors}) {
-    SyntheticViMap s = SmallMap(33);
+    synthetic::SyntheticViMap s = SmallMap(33);
     std::vector<int64_t> counts;
     for (const auto& [id, l] : s.map.landmarks()) {
       if (l.quality != map::LandmarkQuality::kBad && !l.observations.empty()) {
@@ -188,7 +188,7 @@ TEST(SummarizeLandmarks, TheScoreDecidesOnceCoverageIsMet) {
 }
 
 TEST(SummarizeLandmarks, ReportsKeyframesThatCannotBeCoveredAndRefusesBadOptions) {
-  SyntheticViMap s = SmallMap(32);
+  synthetic::SyntheticViMap s = SmallMap(32);
   SummarizationOptions options;
   options.keep = 100;  // 100 landmarks for 100 keyframes cannot give each 30
   const SummarizationReport report = SummarizeLandmarks(&s.map, options).value();

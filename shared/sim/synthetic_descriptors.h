@@ -25,7 +25,7 @@
 
 #include "shared/loc/binary_descriptor.h"
 
-namespace longmap::loc {
+namespace longmap::sim {
 
 // Fast approximate standard normals: 16 random bits index a table of the inverse normal CDF at
 // bin centres (tails cut at ~4.3 sigma), so one 64-bit draw gives four samples. std::normal_
@@ -72,12 +72,12 @@ class AppearanceModel {
   // fresh noise; noise_scale multiplies every noise term (1 = the map's own sessions; more for an
   // appearance change).
   void ObserveTrack(const float* coefficients, int count, double noise_scale,
-                    FastNormalSampler* rng, Descriptor* out) const;
+                    FastNormalSampler* rng, loc::Descriptor* out) const;
 
  private:
   // Descriptors from the patch coefficients of n observations (columns of `coefficients`).
   void Render(const Eigen::MatrixXf& coefficients, FastNormalSampler* rng, double noise_scale,
-              Descriptor* out) const;
+              loc::Descriptor* out) const;
 
   AppearanceModelOptions options_;
   Eigen::MatrixXf basis_;                      // 60 x num_basis: intensity per point and basis
@@ -85,4 +85,4 @@ class AppearanceModel {
   std::vector<std::array<uint8_t, 2>> pairs_;  // 512 (a, b) sample-point pairs
 };
 
-}  // namespace longmap::loc
+}  // namespace longmap::sim

@@ -2,7 +2,7 @@
 
 // A synthetic visual-inertial map with known truth, for the optimizer's tests and for
 // `longmap bench-ba` at the paper's scale (21k keyframes, 435k landmarks, 7.3M observations). It
-// is its own library target (longmap_synthetic_vi_map), not part of longmap_mapper.
+// is its own library target (longmap::mapper_synthetic), not part of longmap_mapper.
 //
 // Every mission drives one lap of the same closed route (a smooth loop, different start phases and
 // heights per mission), so missions overlap everywhere, as a merged multi-session map does after
@@ -32,7 +32,7 @@
 #include "shared/map/map.h"
 #include "shared/vio/imu_preintegration.h"
 
-namespace longmap::mapper {
+namespace longmap::synthetic {
 
 struct SyntheticViMapOptions {
   int num_missions = 1;
@@ -69,4 +69,4 @@ struct SyntheticViMap {
 core::Expected<SyntheticViMap> BuildSyntheticViMap(const SyntheticViMapOptions& options,
                                                    map::IdGenerator* ids);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::synthetic

@@ -20,18 +20,10 @@
 #include <nlohmann/json.hpp>
 
 #include "shared/core/status.h"
-#include "shared/core/time.h"
 #include "shared/loc/localizer.h"
-#include "shared/loc/synthetic_map.h"
+#include "shared/sim/synthetic_map.h"
 
-namespace longmap::loc {
-
-// CPU time of the calling thread: what a query costs on one core, whatever else the machine runs
-// (the shared machine deschedules threads, which wall time would count).
-class ThreadCpuClock final : public core::Clock {
- public:
-  core::TimeNs NowNs() const override;
-};
+namespace longmap::sim {
 
 struct LocalizationBenchmarkOptions {
   int num_keyframes = 21000;       // paper: 21k keyframes
@@ -43,7 +35,7 @@ struct LocalizationBenchmarkOptions {
   double appearance_noise = 1.0;   // > 1: appearance change between mapping and query
   bool save_load = true;           // round-trip the localization map through a file
   std::string map_file;            // where; empty: a temporary file, removed afterwards
-  LocalizerOptions localizer;      // retrieval, covisibility and RANSAC settings under test
+  loc::LocalizerOptions localizer;  // retrieval, covisibility and RANSAC settings under test
   uint64_t seed = 11;              // map geometry and appearance
 
   core::Status Validate() const;
@@ -51,4 +43,4 @@ struct LocalizationBenchmarkOptions {
 
 core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchmarkOptions& options);
 
-}  // namespace longmap::loc
+}  // namespace longmap::sim

@@ -1,4 +1,4 @@
-#include "mapper/posegraph/synthetic_pose_graph.h"
+#include "mapper/synthetic/synthetic_pose_graph.h"
 
 #include <cmath>
 #include <map>
@@ -10,7 +10,7 @@
 #include "shared/core/so3.h"
 #include "shared/core/text.h"
 
-namespace longmap::posegraph {
+namespace longmap::synthetic {
 
 core::Status SyntheticPoseGraphOptions::Validate() const {
   const auto positive = [](double v, const char* name) -> core::Status {
@@ -61,7 +61,7 @@ void GridWalk(const SyntheticPoseGraphOptions& o, std::mt19937_64* rng,
   int x = 0, y = 0, heading = 0;  // heading in quarter turns
   const int dx[4] = {1, 0, -1, 0}, dy[4] = {0, 1, 0, -1};
   for (int k = 0; k < o.num_vertices; ++k) {
-    truth->push_back(Pose2{{o.step_m * x, o.step_m * y}, WrapAngle(heading * M_PI / 2)}.ToSE3());
+    truth->push_back(posegraph::Pose2{{o.step_m * x, o.step_m * y}, posegraph::WrapAngle(heading * M_PI / 2)}.ToSE3());
     std::vector<int>& earlier = visits[{x, y}];
     if (!earlier.empty() && uniform(*rng) < o.loop_probability) {
       std::uniform_int_distribution<size_t> pick(0, earlier.size() - 1);
@@ -119,10 +119,10 @@ class Noise {
   // Z = T_i^-1 T_j with the tangent-space noise of the residual.
   core::SE3 Measure(const core::SE3& T_i, const core::SE3& T_j) {
     const core::SE3 T_i_j = T_i.Inverse() * T_j;
-    if (o_.dimension == GraphDimension::k2d) {
-      const Pose2 n{{Gauss(o_.translation_sigma_m), Gauss(o_.translation_sigma_m)},
+    if (o_.dimension == posegraph::GraphDimension::k2d) {
+      const posegraph::Pose2 n{{Gauss(o_.translation_sigma_m), Gauss(o_.translation_sigma_m)},
                     Gauss(o_.rotation_sigma_rad)};
-      return (Pose2::FromSE3(T_i_j) * n).ToSE3();
+      return (posegraph::Pose2::FromSE3(T_i_j) * n).ToSE3();
     }
     core::Vector6d xi;
     for (int a = 0; a < 3; ++a) xi(a) = Gauss(o_.translation_sigma_m);
@@ -134,8 +134,8 @@ class Noise {
     std::uniform_real_distribution<double> t(-o_.false_loop_translation_m,
                                              o_.false_loop_translation_m);
     std::uniform_real_distribution<double> angle(-M_PI, M_PI);
-    if (o_.dimension == GraphDimension::k2d)
-      return Pose2{{t(*rng_), t(*rng_)}, angle(*rng_)}.ToSE3();
+    if (o_.dimension == posegraph::GraphDimension::k2d)
+      return posegraph::Pose2{{t(*rng_), t(*rng_)}, angle(*rng_)}.ToSE3();
     const Eigen::Vector3d axis(Gauss(1.0), Gauss(1.0), Gauss(1.0));
     return core::SE3(core::ExpSO3(axis.normalized() * angle(*rng_)),
                      Eigen::Vector3d(t(*rng_), t(*rng_), t(*rng_)));
@@ -144,8 +144,8 @@ class Noise {
   core::Matrix6d Information() const {
     const double it = 1.0 / (o_.translation_sigma_m * o_.translation_sigma_m);
     const double ir = 1.0 / (o_.rotation_sigma_rad * o_.rotation_sigma_rad);
-    if (o_.dimension == GraphDimension::k2d) {
-      return FromPlanarBlock(Eigen::Vector3d(it, it, ir).asDiagonal());
+    if (o_.dimension == posegraph::GraphDimension::k2d) {
+      return posegraph::FromPlanarBlock(Eigen::Vector3d(it, it, ir).asDiagonal());
     }
     core::Vector6d d;
     d << it, it, it, ir, ir, ir;
@@ -168,7 +168,7 @@ core::Expected<SyntheticPoseGraph> MakeSyntheticPoseGraph(
   SyntheticPoseGraph out;
   out.graph.dimension = options.dimension;
   std::vector<std::pair<int, int>> loops;
-  if (options.dimension == GraphDimension::k2d) {
+  if (options.dimension == posegraph::GraphDimension::k2d) {
     GridWalk(options, &rng, &out.truth, &loops);
   } else {
     SphereSpiral(options, &rng, &out.truth, &loops);
@@ -176,7 +176,7 @@ core::Expected<SyntheticPoseGraph> MakeSyntheticPoseGraph(
   Noise noise(options, &rng);
   const core::Matrix6d information = noise.Information();
   const auto add_edge = [&](int i, int j, const core::SE3& Z, bool is_loop, bool is_false) {
-    PoseGraphEdge e;
+    posegraph::PoseGraphEdge e;
     e.from = i;
     e.to = j;
     e.T_from_to = Z;
@@ -192,9 +192,9 @@ core::Expected<SyntheticPoseGraph> MakeSyntheticPoseGraph(
       const core::SE3 Z = noise.Measure(out.truth[k - 1], out.truth[k]);
       add_edge(k - 1, k, Z, false, false);
       chained = chained * Z;
-      if (options.dimension == GraphDimension::k2d) chained = Pose2::FromSE3(chained).ToSE3();
+      if (options.dimension == posegraph::GraphDimension::k2d) chained = posegraph::Pose2::FromSE3(chained).ToSE3();
     }
-    PoseGraphVertex& vertex = out.graph.vertices[k];
+    posegraph::PoseGraphVertex& vertex = out.graph.vertices[k];
     vertex.T_W_V = chained;
     vertex.has_pose = true;
   }
@@ -214,4 +214,4 @@ core::Expected<SyntheticPoseGraph> MakeSyntheticPoseGraph(
   return out;
 }
 
-}  // namespace longmap::posegraph
+}  // namespace longmap::synthetic

@@ -2,7 +2,7 @@
 
 // Several sessions of one synthetic world, as separately recorded single-session maps would be
 // before `longmap build`: for the tests of alignment, loop closure, landmark merging and the
-// build pipeline. Its own library target (longmap_synthetic_sessions), not part of longmap_mapper.
+// build pipeline. Its own library target (longmap::mapper_synthetic), not part of longmap_mapper.
 //
 // World W: a ring-shaped corridor. The robot drives counter-clockwise on a circle of radius
 // route_radius_m; its camera (EuRoC cam0 intrinsics) looks outward at a wall of points on a
@@ -34,7 +34,7 @@
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
-namespace longmap::build_pipeline {
+namespace longmap::synthetic {
 
 struct SyntheticSessionSpec {
   double start_turns = 0.0;   // where on the ring it starts (0..1 = one turn)
@@ -78,4 +78,4 @@ struct SyntheticSessions {
 core::Expected<SyntheticSessions> BuildSyntheticSessions(const SyntheticSessionsOptions& options,
                                                          map::IdGenerator* ids);
 
-}  // namespace longmap::build_pipeline
+}  // namespace longmap::synthetic

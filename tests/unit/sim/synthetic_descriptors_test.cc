@@ -1,11 +1,11 @@
-#include "shared/loc/synthetic_descriptors.h"
+#include "shared/sim/synthetic_descriptors.h"
 
 #include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-namespace longmap::loc {
+namespace longmap::sim {
 namespace {
 
 // Mean Hamming distance within tracks (consecutive and all pairs) and between landmarks.
@@ -19,7 +19,7 @@ struct DistanceStats {
 DistanceStats Measure(const AppearanceModel& model, int num_landmarks, int track_length) {
   FastNormalSampler rng(3);
   std::vector<float> c(model.num_coefficients());
-  std::vector<std::vector<Descriptor>> tracks;
+  std::vector<std::vector<loc::Descriptor>> tracks;
   for (int l = 0; l < num_landmarks; ++l) {
     model.SampleLandmark(&rng, c.data());
     tracks.emplace_back(track_length);
@@ -27,31 +27,31 @@ DistanceStats Measure(const AppearanceModel& model, int num_landmarks, int track
   }
   DistanceStats s;
   int n_cons = 0, n_any = 0, n_between = 0;
-  std::vector<int> ones(kDescriptorBits, 0);
+  std::vector<int> ones(loc::kDescriptorBits, 0);
   for (int l = 0; l < num_landmarks; ++l) {
     for (int i = 0; i < track_length; ++i) {
-      for (int b = 0; b < kDescriptorBits; ++b) ones[b] += tracks[l][i].Bit(b);
+      for (int b = 0; b < loc::kDescriptorBits; ++b) ones[b] += tracks[l][i].Bit(b);
       if (i > 0) {
-        s.within_consecutive += HammingDistance(tracks[l][i], tracks[l][i - 1]);
+        s.within_consecutive += loc::HammingDistance(tracks[l][i], tracks[l][i - 1]);
         ++n_cons;
       }
       for (int j = 0; j < i; ++j) {
-        s.within_any += HammingDistance(tracks[l][i], tracks[l][j]);
+        s.within_any += loc::HammingDistance(tracks[l][i], tracks[l][j]);
         ++n_any;
       }
     }
     if (l > 0) {
-      s.between += HammingDistance(tracks[l][0], tracks[l - 1][0]);
+      s.between += loc::HammingDistance(tracks[l][0], tracks[l - 1][0]);
       ++n_between;
     }
   }
   s.within_consecutive /= n_cons;
   s.within_any /= n_any;
   s.between /= n_between;
-  for (int b = 0; b < kDescriptorBits; ++b) {
+  for (int b = 0; b < loc::kDescriptorBits; ++b) {
     s.mean_bit_bias += std::abs(static_cast<double>(ones[b]) / (num_landmarks * track_length) - 0.5);
   }
-  s.mean_bit_bias /= kDescriptorBits;
+  s.mean_bit_bias /= loc::kDescriptorBits;
   return s;
 }
 
@@ -84,4 +84,4 @@ TEST(SyntheticDescriptorsTest, FastNormalHasUnitMoments) {
 }
 
 }  // namespace
-}  // namespace longmap::loc
+}  // namespace longmap::sim

@@ -1,4 +1,4 @@
-#include "shared/loc/synthetic_map.h"
+#include "shared/sim/synthetic_map.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "shared/core/check.h"
 #include "shared/core/so3.h"
 
-namespace longmap::loc {
+namespace longmap::sim {
 namespace {
 
 // Camera looking along heading theta in the ground plane: z forward, x right, y down.
@@ -42,7 +42,7 @@ SyntheticMap GenerateSyntheticMap(const SyntheticMapOptions& options, const Appe
 
   const int k = model.num_coefficients();
   map.landmark_appearance.resize(static_cast<size_t>(options.num_landmarks) * k);
-  LocalizationDatabase& db = map.database;
+  loc::LocalizationDatabase& db = map.database;
   db.num_keyframes = static_cast<uint32_t>(options.num_keyframes);
   db.p_G_landmarks.resize(options.num_landmarks);
   const size_t expected = static_cast<size_t>(
@@ -50,7 +50,7 @@ SyntheticMap GenerateSyntheticMap(const SyntheticMapOptions& options, const Appe
   db.descriptors.reserve(expected);
   db.landmark_of.reserve(expected);
   db.keyframe_of.reserve(expected);
-  std::vector<Descriptor> track;
+  std::vector<loc::Descriptor> track;
   const double half_w = 0.45 * options.width_px / options.focal_length_px;
   const double half_h = 0.45 * options.height_px / options.focal_length_px;
   for (int l = 0; l < options.num_landmarks; ++l) {
@@ -118,7 +118,7 @@ SyntheticQuery GenerateSyntheticQuery(const SyntheticMap& map, const AppearanceM
   const int k = model.num_coefficients();
   std::vector<float> fresh(static_cast<size_t>(k));
   auto add = [&](const float* coefficients, const Eigen::Vector2d& uv, int64_t landmark) {
-    Descriptor d;
+    loc::Descriptor d;
     model.ObserveTrack(coefficients, 1, options.appearance_noise_scale, rng, &d);
     query.descriptors.push_back(d);
     query.bearings_C.push_back(Eigen::Vector3d((uv.x() - cx) / f, (uv.y() - cy) / f, 1.0).normalized());
@@ -145,4 +145,4 @@ SyntheticQuery GenerateSyntheticQuery(const SyntheticMap& map, const AppearanceM
   return query;
 }
 
-}  // namespace longmap::loc
+}  // namespace longmap::sim

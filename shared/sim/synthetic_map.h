@@ -20,9 +20,9 @@
 
 #include "shared/core/se3.h"
 #include "shared/loc/localization_database.h"
-#include "shared/loc/synthetic_descriptors.h"
+#include "shared/sim/synthetic_descriptors.h"
 
-namespace longmap::loc {
+namespace longmap::sim {
 
 struct SyntheticMapOptions {
   int num_keyframes = 21000;
@@ -41,7 +41,7 @@ struct SyntheticMapOptions {
 
 struct SyntheticMap {
   SyntheticMapOptions options;
-  LocalizationDatabase database;
+  loc::LocalizationDatabase database;
   std::vector<core::SE3> T_G_C_keyframes;
   std::vector<float> landmark_appearance;      // num_landmarks x num_coefficients
   std::vector<uint32_t> keyframe_offsets;      // CSR: landmarks seen by each keyframe
@@ -62,7 +62,7 @@ struct SyntheticQueryOptions {
 struct SyntheticQuery {
   core::SE3 T_G_C;                          // ground truth
   uint32_t keyframe = 0;                    // the keyframe it was generated near
-  std::vector<Descriptor> descriptors;
+  std::vector<loc::Descriptor> descriptors;
   std::vector<Eigen::Vector3d> bearings_C;  // unit
   std::vector<int64_t> true_landmark;       // -1 for distractors
 };
@@ -71,4 +71,4 @@ SyntheticQuery GenerateSyntheticQuery(const SyntheticMap& map, const AppearanceM
                                       uint32_t keyframe, const SyntheticQueryOptions& options,
                                       FastNormalSampler* rng);
 
-}  // namespace longmap::loc
+}  // namespace longmap::sim

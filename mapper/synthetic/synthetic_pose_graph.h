@@ -21,10 +21,10 @@
 #include "shared/core/se3.h"
 #include "shared/core/status.h"
 
-namespace longmap::posegraph {
+namespace longmap::synthetic {
 
 struct SyntheticPoseGraphOptions {
-  GraphDimension dimension = GraphDimension::k3d;
+  posegraph::GraphDimension dimension = posegraph::GraphDimension::k3d;
   int num_vertices = 500;  // at least 10
   double step_m = 1.0;     // distance between consecutive vertices, m (2D: the grid cell)
   // 2D: chance of turning at each step, and the grid's side in cells (0: sqrt(num_vertices) / 2).
@@ -47,7 +47,7 @@ struct SyntheticPoseGraphOptions {
 };
 
 struct SyntheticPoseGraph {
-  PoseGraph graph;
+  posegraph::PoseGraph graph;
   std::vector<core::SE3> truth;     // T_W_V by vertex id (ids are 0..n-1)
   std::vector<bool> is_false_loop;  // by edge index
   size_t true_loops = 0;
@@ -56,4 +56,4 @@ struct SyntheticPoseGraph {
 
 core::Expected<SyntheticPoseGraph> MakeSyntheticPoseGraph(const SyntheticPoseGraphOptions& options);
 
-}  // namespace longmap::posegraph
+}  // namespace longmap::synthetic

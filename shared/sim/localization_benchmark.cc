@@ -1,4 +1,4 @@
-#include "shared/loc/localization_benchmark.h"
+#include "shared/sim/localization_benchmark.h"
 
 #include <time.h>
 #include <unistd.h>
@@ -13,8 +13,9 @@
 #include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
 #include "shared/loc/localization_map.h"
+#include "shared/loc/thread_cpu_clock.h"
 
-namespace longmap::loc {
+namespace longmap::sim {
 namespace {
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -29,15 +30,15 @@ nlohmann::json Distribution(const std::vector<double>& v) {
 }
 
 // Exhaustive Hamming k-NN over the whole database: the baseline the index is measured against.
-void BruteForceMatches(const LocalizationDatabase& db, std::span<const Descriptor> queries, int k,
-                       std::vector<IndexMatch>* matches) {
+void BruteForceMatches(const loc::LocalizationDatabase& db, std::span<const loc::Descriptor> queries, int k,
+                       std::vector<loc::IndexMatch>* matches) {
   std::vector<uint16_t> distances(db.descriptors.size());
   std::vector<std::pair<uint16_t, uint32_t>> best;
   for (uint32_t q = 0; q < queries.size(); ++q) {
-    HammingDistances(queries[q], db.descriptors, distances);
+    loc::HammingDistances(queries[q], db.descriptors, distances);
     best.clear();
     // A running threshold, so that only candidates that can enter the top k are stored.
-    uint16_t threshold = kDescriptorBits + 1;
+    uint16_t threshold = loc::kDescriptorBits + 1;
     for (uint32_t i = 0; i < distances.size(); ++i) {
       if (distances[i] >= threshold) continue;
       best.emplace_back(distances[i], i);
@@ -66,7 +67,7 @@ struct QueryScore {
   int wrong_inliers = 0;  // inlier matched to a landmark other than the true one
 };
 
-QueryScore Score(const SyntheticQuery& q, const LocalizationResult& r, const std::vector<IndexMatch>& matches) {
+QueryScore Score(const SyntheticQuery& q, const loc::LocalizationResult& r, const std::vector<loc::IndexMatch>& matches) {
   QueryScore s;
   std::vector<uint8_t> retrieved(q.descriptors.size(), 0);
   for (const auto& m : matches) {
@@ -116,15 +117,15 @@ nlohmann::json Summarize(const std::vector<QueryScore>& scores) {
 }
 
 // The baseline: brute-force matches, then the same filter and RANSAC as the localizer.
-LocalizationResult LocalizeBruteForce(const SyntheticMap& map, const SyntheticQuery& q, const LocalizerOptions& options,
-                                      std::vector<IndexMatch>* matches) {
-  const LocalizationDatabase& db = map.database;
+loc::LocalizationResult LocalizeBruteForce(const SyntheticMap& map, const SyntheticQuery& q, const loc::LocalizerOptions& options,
+                                      std::vector<loc::IndexMatch>* matches) {
+  const loc::LocalizationDatabase& db = map.database;
   matches->clear();
-  BruteForceMatches(db, q.descriptors, AutoNumNeighbors(db.descriptors.size()), matches);
-  LocalizationResult result;
-  const CovisibilityResult covisible = FilterByCovisibility(*matches, options.covisibility);
+  BruteForceMatches(db, q.descriptors, loc::AutoNumNeighbors(db.descriptors.size()), matches);
+  loc::LocalizationResult result;
+  const loc::CovisibilityResult covisible = loc::FilterByCovisibility(*matches, options.covisibility);
   if (!covisible.accepted) {
-    result.status = LocalizationStatus::kCovisibilityRejected;
+    result.status = loc::LocalizationStatus::kCovisibilityRejected;
     return result;
   }
   std::vector<Eigen::Vector3d> bearings, points;
@@ -134,18 +135,16 @@ LocalizationResult LocalizeBruteForce(const SyntheticMap& map, const SyntheticQu
     points.push_back(db.p_G_landmarks[c.landmark]);
     keypoints.push_back(c.query);
   }
-  AbsolutePoseRansacOptions ransac = options.ransac;
+  loc::AbsolutePoseRansacOptions ransac = options.ransac;
   ransac.focal_length_px = map.options.focal_length_px;
-  const AbsolutePoseResult pose = EstimateAbsolutePose(bearings, points, keypoints, ransac);
-  result.status = pose.accepted() ? LocalizationStatus::kLocalized : LocalizationStatus::kPoseRejected;
+  const loc::AbsolutePoseResult pose = loc::EstimateAbsolutePose(bearings, points, keypoints, ransac);
+  result.status = pose.accepted() ? loc::LocalizationStatus::kLocalized : loc::LocalizationStatus::kPoseRejected;
   result.T_G_C = pose.T_G_C;
   for (uint32_t j : pose.inliers) result.inliers.push_back(covisible.correspondences[j]);
   return result;
 }
 
 }  // namespace
-
-core::TimeNs ThreadCpuClock::NowNs() const { return core::ThreadCpuNs(); }
 
 core::Status LocalizationBenchmarkOptions::Validate() const {
   if (num_keyframes < 10 || num_landmarks < 100) {
@@ -179,32 +178,32 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
   auto t = std::chrono::steady_clock::now();
   const AppearanceModel model{AppearanceModelOptions{}};
   SyntheticMap map = GenerateSyntheticMap(map_options, model);
-  const LocalizationDatabase& db = map.database;
+  const loc::LocalizationDatabase& db = map.database;
   out["map"] = {{"keyframes", db.num_keyframes}, {"landmarks", db.p_G_landmarks.size()},
                 {"descriptors", db.descriptors.size()}, {"generate_s", Seconds(t)}};
   LONGMAP_LOG_INFO("bench-loc: map of {} descriptors, {} landmarks, {} keyframes in {:.1f} s", db.descriptors.size(),
                    db.p_G_landmarks.size(), db.num_keyframes, Seconds(t));
 
   t = std::chrono::steady_clock::now();
-  LONGMAP_ASSIGN_OR_RETURN(DescriptorProjection projection,
-                           DescriptorProjection::Train(db.descriptors, db.landmark_of, ProjectionTrainingOptions{}));
+  LONGMAP_ASSIGN_OR_RETURN(loc::DescriptorProjection projection,
+                           loc::DescriptorProjection::Train(db.descriptors, db.landmark_of, loc::ProjectionTrainingOptions{}));
   out["train_projection_s"] = Seconds(t);
   LONGMAP_LOG_INFO("bench-loc: projection trained in {:.1f} s", Seconds(t));
 
   t = std::chrono::steady_clock::now();
   // The export's vocabulary rule (localization_map.h): 1000 words, fewer for small maps.
-  MultiIndexBuildOptions build;
+  loc::MultiIndexBuildOptions build;
   build.num_words = std::min(build.num_words, std::max(8, static_cast<int>(std::sqrt(db.descriptors.size()))));
-  LONGMAP_ASSIGN_OR_RETURN(InvertedMultiIndex index, InvertedMultiIndex::Build(std::move(projection), db, build));
+  LONGMAP_ASSIGN_OR_RETURN(loc::InvertedMultiIndex index, loc::InvertedMultiIndex::Build(std::move(projection), db, build));
   out["index"] = {{"build_s", Seconds(t)}, {"bytes", index.MemoryBytes()}, {"words", index.num_words()},
                   {"occupied_cells", index.OccupiedCellFraction()}, {"largest_cell", index.LargestCell()}};
   out["index_bytes"] = index.MemoryBytes();
   LONGMAP_LOG_INFO("bench-loc: index built in {:.1f} s, {:.0f} MB", Seconds(t), index.MemoryBytes() / 1e6);
-  std::vector<LocalizationKeyframe> keyframes(db.num_keyframes);
+  std::vector<loc::LocalizationKeyframe> keyframes(db.num_keyframes);
   for (size_t k = 0; k < keyframes.size(); ++k) keyframes[k].T_G_I = map.T_G_C_keyframes[k];
   std::vector<map::LandmarkId> landmark_ids(db.p_G_landmarks.size());
   for (size_t l = 0; l < landmark_ids.size(); ++l) landmark_ids[l] = map::LandmarkId(1, l + 1);
-  LONGMAP_ASSIGN_OR_RETURN(LocalizationMap loc_map, LocalizationMap::FromParts(std::move(index), db.p_G_landmarks,
+  LONGMAP_ASSIGN_OR_RETURN(loc::LocalizationMap loc_map, loc::LocalizationMap::FromParts(std::move(index), db.p_G_landmarks,
                                                                               std::move(landmark_ids), std::move(keyframes)));
   if (options.save_load) {
     const std::string path = !options.map_file.empty()
@@ -212,12 +211,12 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
                                  : (std::filesystem::temp_directory_path() /
                                     ("longmap_bench_loc_" + std::to_string(::getpid()) + ".loc")).string();
     t = std::chrono::steady_clock::now();
-    LONGMAP_RETURN_IF_ERROR(SaveLocalizationMap(loc_map, path));
+    LONGMAP_RETURN_IF_ERROR(loc::SaveLocalizationMap(loc_map, path));
     out["index"]["save_s"] = Seconds(t);
     out["file_bytes"] = std::filesystem::file_size(path);
-    loc_map = LocalizationMap();
+    loc_map = loc::LocalizationMap();
     t = std::chrono::steady_clock::now();
-    core::Expected<LocalizationMap> loaded = LoadLocalizationMap(path);
+    core::Expected<loc::LocalizationMap> loaded = loc::LoadLocalizationMap(path);
     out["load_s"] = Seconds(t);
     if (options.map_file.empty()) std::filesystem::remove(path);
     if (!loaded.ok()) return loaded.status();
@@ -225,14 +224,14 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
     LONGMAP_LOG_INFO("bench-loc: localization map saved and loaded in {:.2f} s", out["load_s"].get<double>());
   }
 
-  const LocalizerOptions& localizer_options = options.localizer;
+  const loc::LocalizerOptions& localizer_options = options.localizer;
   out["options"] = {{"max_candidates", localizer_options.retrieval.max_candidates},
                     {"max_cells", localizer_options.retrieval.max_cells},
                     {"words_per_half", localizer_options.retrieval.words_per_half},
-                    {"num_neighbors", AutoNumNeighbors(loc_map.num_observations())},
+                    {"num_neighbors", loc::AutoNumNeighbors(loc_map.num_observations())},
                     {"appearance_noise", options.appearance_noise}};
-  ThreadCpuClock cpu_clock;
-  LONGMAP_ASSIGN_OR_RETURN(Localizer localizer, Localizer::Create(&loc_map.index(), loc_map.p_G_landmarks(),
+  loc::ThreadCpuClock cpu_clock;
+  LONGMAP_ASSIGN_OR_RETURN(loc::Localizer localizer, loc::Localizer::Create(&loc_map.index(), loc_map.p_G_landmarks(),
                                                                   localizer_options, &cpu_clock));
 
   FastNormalSampler rng(2024);
@@ -246,15 +245,15 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
 
   std::vector<double> retrieval_ms, covisibility_ms, pose_ms, total_ms, wall_ms;
   std::vector<QueryScore> scores;
-  MultiIndexScratch scratch;
-  std::vector<IndexMatch> matches;
+  loc::MultiIndexScratch scratch;
+  std::vector<loc::IndexMatch> matches;
   for (const SyntheticQuery& q : queries) {
-    LocalizationQuery query;
+    loc::LocalizationQuery query;
     query.bearings_C = q.bearings_C;
     query.descriptors = q.descriptors;
     query.focal_length_px = map_options.focal_length_px;
     const auto start = std::chrono::steady_clock::now();
-    const LocalizationResult result = localizer.Localize(query);
+    const loc::LocalizationResult result = localizer.Localize(query);
     wall_ms.push_back(Seconds(start) * 1e3);
     retrieval_ms.push_back(result.timings.retrieval_ms);
     covisibility_ms.push_back(result.timings.covisibility_ms);
@@ -281,7 +280,7 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
     std::vector<double> baseline_ms;
     for (int i = 0; i < options.baseline_queries; ++i) {
       const auto start = std::chrono::steady_clock::now();
-      const LocalizationResult result = LocalizeBruteForce(map, queries[i], localizer_options, &matches);
+      const loc::LocalizationResult result = LocalizeBruteForce(map, queries[i], localizer_options, &matches);
       baseline_ms.push_back(Seconds(start) * 1e3);
       baseline_scores.push_back(Score(queries[i], result, matches));
       subset_scores.push_back(scores[i]);
@@ -298,8 +297,8 @@ core::Expected<nlohmann::json> RunLocalizationBenchmark(const LocalizationBenchm
     out["recall_vs_brute_force"] = base_recall > 0.0 ? engine_recall / base_recall : 0.0;
   }
   out["peak_rss_mb"] = core::PeakRssMb();
-  out["hardware_popcount"] = HasHardwarePopcount();
+  out["hardware_popcount"] = loc::HasHardwarePopcount();
   return out;
 }
 
-}  // namespace longmap::loc
+}  // namespace longmap::sim

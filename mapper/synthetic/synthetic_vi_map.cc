@@ -1,4 +1,4 @@
-#include "mapper/optimization/synthetic_vi_map.h"
+#include "mapper/synthetic/synthetic_vi_map.h"
 
 #include <algorithm>
 #include <array>
@@ -15,7 +15,7 @@
 #include "shared/sensors/imu.h"
 #include "shared/sensors/rig.h"
 
-namespace longmap::mapper {
+namespace longmap::synthetic {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
@@ -397,10 +397,10 @@ core::Expected<SyntheticViMap> BuildSyntheticViMap(const SyntheticViMapOptions& 
     previous = id;
   }
   // Quality with maplab's rules, as filter-landmarks would set it: the optimizer uses good ones.
-  const core::Expected<LandmarkQualityResult> quality =
-      UpdateLandmarkQuality(&map, LandmarkQualityOptions{});
+  const core::Expected<mapper::LandmarkQualityResult> quality =
+      mapper::UpdateLandmarkQuality(&map, mapper::LandmarkQualityOptions{});
   if (!quality.ok()) return quality.status();
   return result;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::synthetic

@@ -1,4 +1,4 @@
-#include "mapper/build_pipeline/synthetic_sessions.h"
+#include "mapper/synthetic/synthetic_sessions.h"
 
 #include <array>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "shared/core/text.h"
 #include "shared/sensors/rig.h"
 
-namespace longmap::build_pipeline {
+namespace longmap::synthetic {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
@@ -201,4 +201,4 @@ core::Expected<SyntheticSessions> BuildSyntheticSessions(const SyntheticSessions
   return out;
 }
 
-}  // namespace longmap::build_pipeline
+}  // namespace longmap::synthetic

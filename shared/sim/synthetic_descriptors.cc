@@ -1,11 +1,11 @@
-#include "shared/loc/synthetic_descriptors.h"
+#include "shared/sim/synthetic_descriptors.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "shared/core/check.h"
 
-namespace longmap::loc {
+namespace longmap::sim {
 namespace {
 
 constexpr int kPatternPoints = 60;
@@ -94,7 +94,7 @@ AppearanceModel::AppearanceModel(const AppearanceModelOptions& options) : option
   }
   std::stable_sort(all.begin(), all.end(),
                    [](const auto& x, const auto& y) { return x.first < y.first; });
-  for (int j = 0; j < kDescriptorBits; ++j) pairs_.push_back(all[j].second);
+  for (int j = 0; j < loc::kDescriptorBits; ++j) pairs_.push_back(all[j].second);
 
   FastNormalSampler rng(options.seed);
   basis_.resize(kPatternPoints, options.num_basis);
@@ -126,7 +126,7 @@ void AppearanceModel::SampleLandmark(FastNormalSampler* rng, float* coefficients
 }
 
 void AppearanceModel::ObserveTrack(const float* coefficients, int count, double noise_scale,
-                                   FastNormalSampler* rng, Descriptor* out) const {
+                                   FastNormalSampler* rng, loc::Descriptor* out) const {
   const int k = options_.num_basis;
   const float rho = static_cast<float>(options_.drift_correlation);
   const float innovation = static_cast<float>(noise_scale * options_.drift_sigma *
@@ -146,14 +146,14 @@ void AppearanceModel::ObserveTrack(const float* coefficients, int count, double 
 }
 
 void AppearanceModel::Render(const Eigen::MatrixXf& coefficients, FastNormalSampler* rng,
-                             double noise_scale, Descriptor* out) const {
+                             double noise_scale, loc::Descriptor* out) const {
   Eigen::MatrixXf intensity = basis_ * coefficients;  // 60 x n
   const float pixel_noise = static_cast<float>(noise_scale * options_.pixel_noise);
   for (Eigen::Index o = 0; o < intensity.cols(); ++o) {
     float* col = intensity.col(o).data();
     for (int p = 0; p < kPatternPoints; ++p) col[p] += profile_[p] + pixel_noise * rng->Next();
-    Descriptor& d = out[o];
-    for (int byte = 0; byte < kDescriptorBytes; ++byte) {
+    loc::Descriptor& d = out[o];
+    for (int byte = 0; byte < loc::kDescriptorBytes; ++byte) {
       uint8_t v = 0;
       for (int bit = 0; bit < 8; ++bit) {
         const auto& pair = pairs_[8 * byte + bit];
@@ -164,4 +164,4 @@ void AppearanceModel::Render(const Eigen::MatrixXf& coefficients, FastNormalSamp
   }
 }
 
-}  // namespace longmap::loc
+}  // namespace longmap::sim
