@@ -1,5 +1,6 @@
-# The offline toolkit's algorithms as library longmap_mapper; cli/ is the `longmap` command, a
-# dispatcher plus one file per subcommand.
+# The offline toolkit's algorithms as library longmap_mapper, one folder per step of the chain and
+# one namespace per folder (solve/: the Ceres plumbing the solving steps share); cli/ is the
+# `longmap` command, a dispatcher plus one file per subcommand.
 longmap_add_library(mapper
   SOURCES
     alignment/mission_alignment.cc
@@ -8,14 +9,13 @@ longmap_add_library(mapper
     bal/bal_solver.cc
     build_pipeline/build_pipeline.cc
     build_pipeline/pipeline_options.cc
-    ceres_solve.cc
     ingest.cc
     ingest_landmarks.cc
     ingest_options.cc
-    join.cc
-    keyframing.cc
+    join/join.cc
+    keyframing/keyframing.cc
     landmark_merging/landmark_merging.cc
-    landmark_quality.cc
+    landmark_quality/landmark_quality.cc
     loop_closure/loop_detection.cc
     loop_closure/place_database.cc
     loop_closure/relaxation.cc
@@ -29,9 +29,10 @@ longmap_add_library(mapper
     posegraph/optimizer.cc
     posegraph/pose_graph.cc
     posegraph/residuals.cc
+    solve/ceres_solve.cc
     summarization/coverage_selection.cc
     summarization/landmark_summarization.cc
-    triangulation.cc
+    triangulation/triangulation.cc
   DEPS longmap::core longmap::sensors longmap::map longmap::vio longmap::features longmap::io
        longmap::eval longmap::loc Ceres::ceres)
 # Landmark summarization (summarization/) solves its ILP with CBC (coinor-libcbc-dev).

@@ -6,7 +6,7 @@
 #include <string>
 #include <unordered_set>
 
-#include "mapper/triangulation.h"
+#include "mapper/triangulation/triangulation.h"
 #include "shared/core/text.h"
 
 namespace longmap::mapper {
@@ -37,7 +37,7 @@ std::optional<Eigen::Vector3d> Triangulate(const std::vector<Ray>& rays, double 
     centres.push_back(r.centre_M);
     bearings.push_back(r.bearing_M);
   }
-  return TriangulateRays(centres, bearings, min_angle_deg);
+  return triangulation::TriangulateRays(centres, bearings, min_angle_deg);
 }
 
 int CountVertices(const std::vector<Ray>& rays) {
@@ -164,12 +164,12 @@ core::Expected<TrackLandmarkStats> AddTrackLandmarks(
   }
 
   // Joint refinement, then the observations the refined points cannot explain.
-  TriangulationOptions refine;
+  triangulation::TriangulationOptions refine;
   refine.min_observations = options.min_observations;
   refine.max_iterations = options.max_refinement_iterations;
   refine.min_ray_angle_deg = options.min_ray_angle_deg;
   refine.quality = options.quality;
-  LONGMAP_RETURN_IF_ERROR(RetriangulateLandmarks(map, refine).status());
+  LONGMAP_RETURN_IF_ERROR(triangulation::RetriangulateLandmarks(map, refine).status());
   std::vector<map::LandmarkId> mission_landmarks;
   for (const auto& [id, l] : map->landmarks()) {
     if (l.mission_id == mission_id) mission_landmarks.push_back(id);
@@ -208,8 +208,8 @@ core::Expected<TrackLandmarkStats> AddTrackLandmarks(
     error_count += static_cast<int64_t>(errors.size());
   }
   if (error_count > 0) stats.mean_reprojection_error_px = error_sum_px / error_count;
-  LONGMAP_ASSIGN_OR_RETURN(const LandmarkQualityResult quality,
-                           UpdateLandmarkQuality(map, options.quality));
+  LONGMAP_ASSIGN_OR_RETURN(const landmark_quality::LandmarkQualityResult quality,
+                           landmark_quality::UpdateLandmarkQuality(map, options.quality));
   stats.good = quality.good;
   stats.bad = quality.bad;
   return stats;

@@ -19,7 +19,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "shared/core/status.h"
 #include "shared/map/id.h"
 #include "shared/map/map.h"
@@ -33,7 +33,7 @@ struct TrackLandmarkOptions {
   double min_ray_angle_deg = 0.1;          // linear triangulation rejects less parallax (deg)
   double max_reprojection_error_px = 3.0;  // observations beyond this are dropped (px)
   int max_refinement_iterations = 10;      // Levenberg-Marquardt iterations per landmark
-  LandmarkQualityOptions quality;
+  landmark_quality::LandmarkQualityOptions quality;
 
   core::Status Validate() const;
 };

@@ -7,7 +7,7 @@ steps: [keyframe, filter_landmarks, align, relax, merge_landmarks, retriangulate
 projection_file: ""  # descriptor projection (train-projection); "": learned from the map's tracks
 id_seed: 0           # ids of the new loop-closure edges; 0: from entropy
 
-keyframe:                          # maplab's kfh (mapper/keyframing.h)
+keyframe:                          # maplab's kfh (mapper/keyframing/keyframing.h)
   kf_distance_m: 0.75              # m
   kf_rotation_deg: 20.0            # deg
   kf_every_nth: 10                 # consecutive dropped vertices that force a keyframe
@@ -15,7 +15,7 @@ keyframe:                          # maplab's kfh (mapper/keyframing.h)
   keep_loop_closure_vertices: true
   kf_min_landmark_observations: 0  # > 0: extra keyframes so a landmark keeps this many observers
 
-filter_landmarks:                  # maplab's elq (mapper/landmark_quality.h)
+filter_landmarks:                  # maplab's elq (mapper/landmark_quality/landmark_quality.h)
   min_observers: 4
   min_observation_angle_deg: 5.0   # deg
   min_distance_m: 0.05             # m
@@ -78,7 +78,7 @@ merge_landmarks:                   # maplab's lc (mapper/landmark_merging/landma
     min_distance_m: 0.05
     max_distance_m: 40.0
 
-retriangulate:                     # maplab's rtl (mapper/triangulation.h)
+retriangulate:                     # maplab's rtl (mapper/triangulation/triangulation.h)
   min_observations: 2
   max_iterations: 10
   min_ray_angle_deg: 0.1           # deg

@@ -6,7 +6,7 @@
 #include <ceres/ceres.h>
 
 #include "mapper/bal/bal_camera_model.h"
-#include "mapper/ceres_solve.h"
+#include "mapper/solve/ceres_solve.h"
 
 namespace longmap::bal {
 
@@ -22,7 +22,7 @@ core::Expected<BalLinearSolver> BalLinearSolverFromName(const std::string& name)
 }
 
 core::Status BalSolverOptions::Validate() const {
-  return mapper::ValidateSolveLimits(max_iterations, function_tolerance, num_threads);
+  return solve::ValidateSolveLimits(max_iterations, function_tolerance, num_threads);
 }
 
 namespace {
@@ -71,7 +71,7 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
                                                 BalProblem* problem) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
   LONGMAP_RETURN_IF_ERROR(CheckIndices(*problem));
-  const mapper::SolveClock solve_clock;
+  const solve::SolveClock solve_clock;
   ceres::Problem ceres_problem;
   for (const BalObservation& o : problem->observations) {
     auto* cost =
@@ -92,7 +92,7 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
     }
   }
 
-  ceres::Solver::Options solver_options = mapper::LevenbergMarquardtOptions(
+  ceres::Solver::Options solver_options = solve::LevenbergMarquardtOptions(
       options.max_iterations, options.function_tolerance, options.num_threads);
   if (options.linear_solver == BalLinearSolver::kSparseSchur) {
     solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
@@ -101,7 +101,7 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
     solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
   }
   if (ordering->NumElements() > 0) solver_options.linear_solver_ordering = ordering;
-  mapper::IterationLogger log_iterations("bal");
+  solve::IterationLogger log_iterations("bal");
   if (options.log_iterations) solver_options.callbacks.push_back(&log_iterations);
 
   BalSolveSummary summary;
@@ -114,7 +114,7 @@ core::Expected<BalSolveSummary> SolveBalProblem(const BalSolverOptions& options,
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
   summary.final_cost = BalCost(*problem);
-  mapper::RecordOutcome(ceres_summary, solve_clock, &summary);
+  solve::RecordOutcome(ceres_summary, solve_clock, &summary);
   return summary;
 }
 

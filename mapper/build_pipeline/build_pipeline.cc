@@ -5,7 +5,7 @@
 #include <memory>
 #include <utility>
 
-#include "mapper/join.h"
+#include "mapper/join/join.h"
 #include "shared/core/log.h"
 #include "shared/eval/alignment.h"
 #include "shared/eval/ate.h"
@@ -45,11 +45,13 @@ core::Status RunStep(const std::string& name, PipelineState* state, std::string*
   const BuildPipelineOptions& options = *state->options;
   *skipped = false;
   if (name == "keyframe") {
-    LONGMAP_ASSIGN_OR_RETURN(const mapper::KeyframingResult r, mapper::KeyframeMap(map, options.keyframe));
+    LONGMAP_ASSIGN_OR_RETURN(const keyframing::KeyframingResult r,
+                             keyframing::KeyframeMap(map, options.keyframe));
     *summary = Format("%ld -> %ld vertices", static_cast<long>(r.vertices_before), static_cast<long>(r.vertices_after));
   } else if (name == "filter_landmarks") {
-    LONGMAP_ASSIGN_OR_RETURN(const mapper::LandmarkQualityResult r,
-                             mapper::UpdateLandmarkQuality(map, options.filter_landmarks, options.remove_bad_landmarks));
+    LONGMAP_ASSIGN_OR_RETURN(const landmark_quality::LandmarkQualityResult r,
+                             landmark_quality::UpdateLandmarkQuality(map, options.filter_landmarks,
+                                                                     options.remove_bad_landmarks));
     *summary = Format("%ld good, %ld bad, %ld removed", static_cast<long>(r.good), static_cast<long>(r.bad),
                       static_cast<long>(r.removed));
   } else if (name == "align") {
@@ -83,13 +85,14 @@ core::Status RunStep(const std::string& name, PipelineState* state, std::string*
                       static_cast<long>(r.landmarks_merged), static_cast<long>(r.groups),
                       static_cast<long>(r.across_missions), static_cast<long>(r.rejected_distance));
   } else if (name == "retriangulate") {
-    LONGMAP_ASSIGN_OR_RETURN(const mapper::RetriangulationResult r,
-                             mapper::RetriangulateLandmarks(map, options.retriangulate));
+    LONGMAP_ASSIGN_OR_RETURN(const triangulation::RetriangulationResult r,
+                             triangulation::RetriangulateLandmarks(map, options.retriangulate));
     *summary = Format("%ld triangulated, %ld failed, %ld good, mean reprojection %.2f px",
                       static_cast<long>(r.triangulated), static_cast<long>(r.failed), static_cast<long>(r.good),
                       r.mean_reprojection_error_px);
   } else if (name == "optimize") {
-    LONGMAP_ASSIGN_OR_RETURN(const mapper::OptimizationReport r, mapper::OptimizeVisualInertial(map, options.optimize));
+    LONGMAP_ASSIGN_OR_RETURN(const optimization::OptimizationReport r,
+                             optimization::OptimizeVisualInertial(map, options.optimize));
     *summary = Format("%d missions, %d iterations, cost %.4g -> %.4g, %ld observations rejected", r.missions,
                       r.iterations, r.initial_cost, r.final_cost, static_cast<long>(r.rejected_observations));
   } else if (name == "summarize") {
@@ -98,7 +101,8 @@ core::Status RunStep(const std::string& name, PipelineState* state, std::string*
       *summary = "skipped (summarize.keep is 0)";
       return core::Status::Ok();
     }
-    LONGMAP_ASSIGN_OR_RETURN(const mapper::SummarizationReport r, mapper::SummarizeLandmarks(map, options.summarize));
+    LONGMAP_ASSIGN_OR_RETURN(const summarization::SummarizationReport r,
+                             summarization::SummarizeLandmarks(map, options.summarize));
     *summary = Format("%ld of %ld landmarks kept", static_cast<long>(r.kept), static_cast<long>(r.landmarks_before));
   } else {
     LONGMAP_CHECK(false, "step names are validated: " + name);
@@ -148,7 +152,7 @@ core::Expected<BuildReport> RunBuildPipeline(std::vector<map::Map> maps, const B
     const auto join_start = std::chrono::steady_clock::now();
     const size_t num_maps = maps.size();
     for (size_t i = 1; i < maps.size(); ++i) {
-      LONGMAP_RETURN_IF_ERROR(mapper::JoinMaps(std::move(maps[i]), &map).WithContext(
+      LONGMAP_RETURN_IF_ERROR(join::JoinMaps(std::move(maps[i]), &map).WithContext(
           "pipeline: join: map " + std::to_string(i + 1)));
     }
     maps.clear();

@@ -20,13 +20,13 @@
 #include <vector>
 
 #include "mapper/alignment/mission_alignment.h"
-#include "mapper/keyframing.h"
+#include "mapper/keyframing/keyframing.h"
 #include "mapper/landmark_merging/landmark_merging.h"
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "mapper/loop_closure/relaxation.h"
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "mapper/summarization/landmark_summarization.h"
-#include "mapper/triangulation.h"
+#include "mapper/triangulation/triangulation.h"
 #include "shared/core/status.h"
 #include "shared/core/yaml_options.h"
 #include "shared/map/map.h"
@@ -47,19 +47,19 @@ struct BuildPipelineOptions {
   // maplab's rules alone (kf_min_landmark_observations 0): the landmark-support rule keeps about
   // three times their vertices on a 20 Hz ingested session (371 against 113 of 1183, keyframing.h),
   // and the full-batch solve's time per iteration grows with them.
-  mapper::KeyframingOptions keyframe = [] {
-    mapper::KeyframingOptions o;
+  keyframing::KeyframingOptions keyframe = [] {
+    keyframing::KeyframingOptions o;
     o.kf_min_landmark_observations = 0;
     return o;
   }();
-  mapper::LandmarkQualityOptions filter_landmarks;
+  landmark_quality::LandmarkQualityOptions filter_landmarks;
   bool remove_bad_landmarks = false;  // filter_landmarks deletes bad landmarks instead of marking
   alignment::MissionAlignmentOptions align;
   loop_closure::RelaxationOptions relax;
   landmark_merging::LandmarkMergingOptions merge_landmarks;
-  mapper::TriangulationOptions retriangulate;
-  mapper::VisualInertialOptions optimize;
-  mapper::SummarizationOptions summarize;  // keep = 0: the step is skipped
+  triangulation::TriangulationOptions retriangulate;
+  optimization::VisualInertialOptions optimize;
+  summarization::SummarizationOptions summarize;  // keep = 0: the step is skipped
 
   core::Status Validate() const;
 };

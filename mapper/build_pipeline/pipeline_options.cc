@@ -11,7 +11,7 @@
 namespace longmap::build_pipeline {
 namespace {
 
-void ReadKeyframing(core::YamlOptionsReader* r, mapper::KeyframingOptions* o) {
+void ReadKeyframing(core::YamlOptionsReader* r, keyframing::KeyframingOptions* o) {
   r->Read("kf_distance_m", &o->kf_distance_m);
   r->Read("kf_rotation_deg", &o->kf_rotation_deg);
   r->Read("kf_every_nth", &o->kf_every_nth);
@@ -20,7 +20,7 @@ void ReadKeyframing(core::YamlOptionsReader* r, mapper::KeyframingOptions* o) {
   r->Read("kf_min_landmark_observations", &o->kf_min_landmark_observations);
 }
 
-void ReadQuality(core::YamlOptionsReader* r, mapper::LandmarkQualityOptions* o) {
+void ReadQuality(core::YamlOptionsReader* r, landmark_quality::LandmarkQualityOptions* o) {
   r->Read("min_observers", &o->min_observers);
   r->Read("min_observation_angle_deg", &o->min_observation_angle_deg);
   r->Read("min_distance_m", &o->min_distance_m);
@@ -83,7 +83,7 @@ void ReadRelaxation(core::YamlOptionsReader* r, loop_closure::RelaxationOptions*
   r->Read("keep_loop_closure_edges", &o->keep_loop_closure_edges);
 }
 
-void ReadOptimization(core::YamlOptionsReader* r, mapper::VisualInertialOptions* o) {
+void ReadOptimization(core::YamlOptionsReader* r, optimization::VisualInertialOptions* o) {
   r->Read("max_iterations", &o->max_iterations);
   r->Read("iterations_per_round", &o->iterations_per_round);
   r->Read("max_reprojection_error_px", &o->max_reprojection_error_px);
@@ -94,18 +94,19 @@ void ReadOptimization(core::YamlOptionsReader* r, mapper::VisualInertialOptions*
   r->Read("num_threads", &o->num_threads);
 }
 
-void ReadTriangulation(core::YamlOptionsReader* r, mapper::TriangulationOptions* o) {
+void ReadTriangulation(core::YamlOptionsReader* r, triangulation::TriangulationOptions* o) {
   r->Read("min_observations", &o->min_observations);
   r->Read("max_iterations", &o->max_iterations);
   r->Read("min_ray_angle_deg", &o->min_ray_angle_deg);
 }
 
-void ReadSummarization(core::YamlOptionsReader* r, mapper::SummarizationOptions* o) {
+void ReadSummarization(core::YamlOptionsReader* r, summarization::SummarizationOptions* o) {
   r->Read("keep", &o->keep);
   r->Read("min_per_keyframe", &o->min_per_keyframe);
-  std::string score = mapper::SummarizationScoreName(o->score);
+  std::string score = summarization::SummarizationScoreName(o->score);
   r->Read("score", &score);
-  const core::Expected<mapper::SummarizationScore> parsed = mapper::SummarizationScoreFromName(score);
+  const core::Expected<summarization::SummarizationScore> parsed =
+      summarization::SummarizationScoreFromName(score);
   if (parsed.ok()) {
     o->score = *parsed;
   } else {

@@ -61,7 +61,7 @@ int RunBenchBa(int argc, char** argv) {
   map_options.velocity_noise_mps = 0.05;
   map_options.landmark_noise_m = 0.05;
   map_options.keep_truth = false;
-  mapper::VisualInertialOptions options;
+  optimization::VisualInertialOptions options;
   options.max_iterations = 2;
   std::string save;
   app.add_flag("--synthetic", synthetic, "benchmark on a synthetic map (the only mode)")
@@ -123,7 +123,7 @@ int RunBenchBa(int argc, char** argv) {
                            {"linear_solver", options.linear_solver},
                            {"threads", options.num_threads}};
   if (optimize) {
-    const auto report = mapper::OptimizeVisualInertial(&map, options);
+    const auto report = optimization::OptimizeVisualInertial(&map, options);
     if (!report.ok()) return Fail("bench-ba", report.status().ToString());
     const double s_per_iteration =
         report->iterations > 0 ? report->minimizer_seconds / report->iterations : 0.0;
@@ -139,7 +139,7 @@ int RunBenchBa(int argc, char** argv) {
                    {"final_cost", report->final_cost},
                    {"termination", report->termination},
                    {"history", nlohmann::json::array()}});
-    for (const mapper::IterationRecord& r : report->history) {
+    for (const optimization::IterationRecord& r : report->history) {
       result["history"].push_back({{"iteration", r.iteration},
                                    {"cost", r.cost},
                                    {"iteration_time_s", r.iteration_time_s},
@@ -152,10 +152,10 @@ int RunBenchBa(int argc, char** argv) {
         report->initial_cost, report->final_cost);
   }
   if (summarize_keep > 0) {
-    mapper::SummarizationOptions summarize;
+    summarization::SummarizationOptions summarize;
     summarize.keep = summarize_keep;
     const double cpu_before_s = CpuSeconds();
-    const auto report = mapper::SummarizeLandmarks(&map, summarize);
+    const auto report = summarization::SummarizeLandmarks(&map, summarize);
     result["summarize_cpu_seconds"] = CpuSeconds() - cpu_before_s;
     if (!report.ok()) return Fail("bench-ba", report.status().ToString());
     result.update({{"summarize_keep", summarize_keep},

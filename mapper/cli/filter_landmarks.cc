@@ -1,4 +1,5 @@
-// longmap filter-landmarks MAP -o OUT: maplab's landmark quality (mapper/landmark_quality.h).
+// longmap filter-landmarks MAP -o OUT: maplab's landmark quality
+// (mapper/landmark_quality/landmark_quality.h).
 
 #include <cstdio>
 #include <optional>
@@ -9,7 +10,7 @@
 #include "mapper/cli/command.h"
 #include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 
 namespace longmap::cli {
 
@@ -23,7 +24,7 @@ int RunFilterLandmarks(int argc, char** argv) {
   std::string path, out;
   bool json = false;
   bool remove = false;
-  mapper::LandmarkQualityOptions options;
+  landmark_quality::LandmarkQualityOptions options;
   app.add_option("map", path, "input map file")->required();
   app.add_option("-o,--output", out, "output map file")->required();
   app.add_option("--min-observers", options.min_observers, "observations a good landmark needs")
@@ -41,7 +42,7 @@ int RunFilterLandmarks(int argc, char** argv) {
   if (const core::Status valid = options.Validate(); !valid.ok()) return Fail("filter-landmarks", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);
   if (!map.ok()) return Fail("filter-landmarks", map.status().ToString());
-  const auto result = mapper::UpdateLandmarkQuality(&*map, options, remove);
+  const auto result = landmark_quality::UpdateLandmarkQuality(&*map, options, remove);
   if (!result.ok()) return Fail("filter-landmarks", path + ": " + result.status().ToString());
   if (const core::Status saved = SaveMapWithProgress(*map, out); !saved.ok()) {
     return Fail("filter-landmarks", saved.ToString());

@@ -1,4 +1,5 @@
-// longmap join MAP... -o OUT: missions of several maps side by side, unaligned (mapper/join.h).
+// longmap join MAP... -o OUT: missions of several maps side by side, unaligned
+// (mapper/join/join.h).
 
 #include <cstdio>
 #include <optional>
@@ -10,7 +11,7 @@
 #include "mapper/cli/command.h"
 #include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
-#include "mapper/join.h"
+#include "mapper/join/join.h"
 
 namespace longmap::cli {
 
@@ -29,7 +30,7 @@ int RunJoin(int argc, char** argv) {
   for (const std::string& path : paths) {
     core::Expected<map::Map> map = LoadMapWithProgress(path);
     if (!map.ok()) return Fail("join", map.status().ToString());
-    const core::Status status = mapper::JoinMaps(std::move(map).value(), &joined);
+    const core::Status status = join::JoinMaps(std::move(map).value(), &joined);
     if (!status.ok()) return Fail("join", path + ": " + status.ToString());
   }
   if (const core::Status saved = SaveMapWithProgress(joined, out); !saved.ok()) return Fail("join", saved.ToString());

@@ -1,4 +1,4 @@
-// longmap keyframe MAP -o OUT: maplab's keyframing heuristic (mapper/keyframing.h).
+// longmap keyframe MAP -o OUT: maplab's keyframing heuristic (mapper/keyframing/keyframing.h).
 
 #include <cstdio>
 #include <string>
@@ -7,7 +7,7 @@
 
 #include "mapper/cli/command.h"
 #include "mapper/cli/map_io.h"
-#include "mapper/keyframing.h"
+#include "mapper/keyframing/keyframing.h"
 #include "shared/core/progress.h"
 
 namespace longmap::cli {
@@ -23,7 +23,7 @@ int RunKeyframe(int argc, char** argv) {
                "longmap keyframe"};
   std::string path, out;
   bool json = false;
-  mapper::KeyframingOptions options;
+  keyframing::KeyframingOptions options;
   app.add_option("map", path, "input map file")->required();
   app.add_option("-o,--output", out, "output map file")->required();
   app.add_option("--kf-distance-m", options.kf_distance_m, "keyframe at this translation from the last, m")
@@ -51,12 +51,13 @@ int RunKeyframe(int argc, char** argv) {
   core::ProgressOptions progress_options;
   progress_options.label = "vertices merged";
   core::ProgressReporter progress(progress_options);
-  const core::Expected<mapper::KeyframingResult> result = mapper::KeyframeMap(&*map, options, &progress);
+  const core::Expected<keyframing::KeyframingResult> result =
+      keyframing::KeyframeMap(&*map, options, &progress);
   progress.Finish();
   if (!result.ok()) return Fail("keyframe", path + ": " + result.status().ToString());
   if (const core::Status saved = SaveMapWithProgress(*map, out); !saved.ok()) return Fail("keyframe", saved.ToString());
 
-  const mapper::KeyframingResult& r = *result;
+  const keyframing::KeyframingResult& r = *result;
   std::printf("%s -> %s: %ld -> %ld vertices (%ld kept for landmark support), %ld -> %ld observations "
               "(%ld of dropped vertices), %ld orphaned landmarks removed, %ld IMU and %ld relative-pose edges "
               "merged\n",

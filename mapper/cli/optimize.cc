@@ -17,9 +17,9 @@ namespace longmap::cli {
 
 // {"round", "iteration", "cost", "cost_change", "gradient_max_norm", "step_successful",
 //  "linear_solver_iterations", "iteration_time_s", "cumulative_time_s"} per Ceres iteration.
-nlohmann::json IterationHistoryJson(const std::vector<mapper::IterationRecord>& history) {
+nlohmann::json IterationHistoryJson(const std::vector<optimization::IterationRecord>& history) {
   nlohmann::json out = nlohmann::json::array();
-  for (const mapper::IterationRecord& r : history) {
+  for (const optimization::IterationRecord& r : history) {
     out.push_back({{"round", r.round},
                    {"iteration", r.iteration},
                    {"cost", r.cost},
@@ -45,7 +45,7 @@ int RunOptimize(int argc, char** argv) {
       "longmap optimize"};
   std::string path, out;
   bool json = false;
-  mapper::VisualInertialOptions options;
+  optimization::VisualInertialOptions options;
   app.add_option("map", path, "input map file")->required();
   app.add_option("-o,--output", out, "output map file")->required();
   app.add_option("--iterations", options.max_iterations, "Levenberg-Marquardt iterations in total")
@@ -76,7 +76,7 @@ int RunOptimize(int argc, char** argv) {
   progress_options.label = "iterations";
   progress_options.total = options.max_iterations;
   core::ProgressReporter progress(progress_options);
-  const auto report = mapper::OptimizeVisualInertial(&*map, options, &progress);
+  const auto report = optimization::OptimizeVisualInertial(&*map, options, &progress);
   progress.Finish();
   if (!report.ok()) return Fail("optimize", path + ": " + report.status().ToString());
   if (const core::Status saved = SaveMapWithProgress(*map, out); !saved.ok()) {
@@ -85,7 +85,7 @@ int RunOptimize(int argc, char** argv) {
   std::printf(
       "round iteration          cost   cost_change    |gradient|  step      time_s  "
       "cumulative_s\n");
-  for (const mapper::IterationRecord& r : report->history) {
+  for (const optimization::IterationRecord& r : report->history) {
     std::printf("%5d %9d %13.6e %13.6e %13.6e  %-8s %7.3f %13.3f\n", r.round, r.iteration, r.cost,
                 r.cost_change, r.gradient_max_norm, r.step_successful ? "accepted" : "rejected",
                 r.iteration_time_s, r.cumulative_time_s);

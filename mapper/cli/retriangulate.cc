@@ -1,5 +1,5 @@
 // longmap retriangulate MAP -o OUT: every landmark from all its observations, then its quality
-// (mapper/triangulation.h).
+// (mapper/triangulation/triangulation.h).
 
 #include <cstdio>
 #include <optional>
@@ -10,7 +10,7 @@
 #include "mapper/cli/command.h"
 #include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
-#include "mapper/triangulation.h"
+#include "mapper/triangulation/triangulation.h"
 #include "shared/core/progress.h"
 
 namespace longmap::cli {
@@ -22,7 +22,7 @@ int RunRetriangulate(int argc, char** argv) {
                "longmap retriangulate"};
   std::string path, out;
   bool json = false;
-  mapper::TriangulationOptions options;
+  triangulation::TriangulationOptions options;
   app.add_option("map", path, "input map file")->required();
   app.add_option("-o,--output", out, "output map file")->required();
   AddJsonFlag(&app, &json);
@@ -33,7 +33,7 @@ int RunRetriangulate(int argc, char** argv) {
   progress_options.label = "landmarks";
   progress_options.total = static_cast<int64_t>(map->num_landmarks());
   core::ProgressReporter progress(progress_options);
-  const auto result = mapper::RetriangulateLandmarks(&*map, options, &progress);
+  const auto result = triangulation::RetriangulateLandmarks(&*map, options, &progress);
   progress.Finish();
   if (!result.ok()) return Fail("retriangulate", path + ": " + result.status().ToString());
   if (const core::Status saved = SaveMapWithProgress(*map, out); !saved.ok()) {

@@ -26,13 +26,13 @@ int RunSummarize(int argc, char** argv) {
       "longmap summarize"};
   std::string path, out;
   bool json = false;
-  mapper::SummarizationOptions options;
+  summarization::SummarizationOptions options;
   app.add_option("map", path, "input map file")->required();
   app.add_option("-o,--output", out, "output map file")->required();
   app.add_option("--keep", options.keep, "landmarks to keep")->required();
   app.add_option("--min-per-keyframe", options.min_per_keyframe, "landmarks every keyframe keeps")
       ->capture_default_str();
-  std::string score = mapper::SummarizationScoreName(options.score);
+  std::string score = summarization::SummarizationScoreName(options.score);
   app.add_option("--score", score,
                  "what decides once coverage is met: observations (maplab) or fewest_descriptors")
       ->capture_default_str();
@@ -52,7 +52,8 @@ int RunSummarize(int argc, char** argv) {
   AddJsonFlag(&app, &json);
   if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
   options.selection.exact = !greedy;
-  const core::Expected<mapper::SummarizationScore> parsed_score = mapper::SummarizationScoreFromName(score);
+  const core::Expected<summarization::SummarizationScore> parsed_score =
+      summarization::SummarizationScoreFromName(score);
   if (!parsed_score.ok()) return Fail("summarize", parsed_score.status().ToString());
   options.score = *parsed_score;
   if (const core::Status valid = options.Validate(); !valid.ok())
@@ -62,7 +63,7 @@ int RunSummarize(int argc, char** argv) {
   core::ProgressOptions progress_options;
   progress_options.label = "removed landmarks";
   core::ProgressReporter progress(progress_options);
-  const auto report = mapper::SummarizeLandmarks(&*map, options, &progress);
+  const auto report = summarization::SummarizeLandmarks(&*map, options, &progress);
   progress.Finish();
   if (!report.ok()) return Fail("summarize", path + ": " + report.status().ToString());
   if (const core::Status saved = SaveMapWithProgress(*map, out); !saved.ok()) {

@@ -117,7 +117,7 @@ core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
     map::Landmark& merged = map->MutableLandmark(kept);
     merged.p_M = weighted_sum / weight;
     merged.covariance_M.reset();  // no longer the estimate it was computed for
-    merged.quality = mapper::EvaluateLandmarkQuality(*map, merged, options.quality);
+    merged.quality = landmark_quality::EvaluateLandmarkQuality(*map, merged, options.quality);
     ++report.groups;
   }
   return report;

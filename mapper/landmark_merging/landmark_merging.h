@@ -14,12 +14,13 @@
 //  4. The kept landmark's position becomes the observation-weighted mean of the group's
 //     positions, each re-expressed in the kept landmark's mission frame,
 //       p_Mk = T_G_Mk^-1 * T_G_Mo * p_Mo,
-//     and its quality is re-evaluated (mapper/landmark_quality.h) with the new observers.
+//     and its quality is re-evaluated (mapper/landmark_quality/landmark_quality.h) with the new
+//     observers.
 
 #include <cstdint>
 #include <span>
 
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "mapper/loop_closure/loop_detection.h"
 #include "shared/core/status.h"
 #include "shared/map/map.h"
@@ -28,7 +29,7 @@ namespace longmap::landmark_merging {
 
 struct LandmarkMergingOptions {
   double max_distance_m = 1.0;  // m, largest distance in G between two landmarks merged
-  mapper::LandmarkQualityOptions quality;  // re-applied to every kept landmark
+  landmark_quality::LandmarkQualityOptions quality;  // re-applied to every kept landmark
 
   core::Status Validate() const;
 };

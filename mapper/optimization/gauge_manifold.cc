@@ -5,7 +5,7 @@
 
 #include <Eigen/Geometry>
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 namespace {
 
 // Elementary rotations as quaternions and their derivatives with respect to the angle: for
@@ -84,4 +84,4 @@ bool PositionYawFixedManifold::MinusJacobian(const double* x, double* jacobian) 
   return true;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

@@ -13,7 +13,7 @@
 #include <ceres/manifold.h>
 #include <Eigen/Core>
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 
 class PositionYawFixedManifold final : public ceres::Manifold {
  public:
@@ -28,4 +28,4 @@ class PositionYawFixedManifold final : public ceres::Manifold {
 // Roll, pitch and yaw (rad) of R = Rz(yaw) Ry(pitch) Rx(roll).
 Eigen::Vector3d RollPitchYaw(const Eigen::Matrix3d& R);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

@@ -5,7 +5,7 @@
 #include "shared/core/so3.h"
 #include "shared/vio/pose_manifold.h"
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 namespace {
 
 using RowMajor2x3 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
@@ -95,4 +95,4 @@ bool CrossMissionReprojectionFactor::Evaluate(double const* const* parameters, d
   return true;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

@@ -31,7 +31,7 @@
 #include "shared/map/vertex.h"
 #include "shared/sensors/camera.h"
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 
 // One camera of a rig as the factors need it: the model and T_C_I split into R and t. Shared by
 // every observation through that camera (one per mission and camera index), so a factor costs a
@@ -95,4 +95,4 @@ class CrossMissionReprojectionFactor final : public WhitenedReprojection<7, 7, 7
                 double** jacobians) const override;
 };
 
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

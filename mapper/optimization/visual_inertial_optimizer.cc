@@ -11,7 +11,7 @@
 
 #include <ceres/ceres.h>
 
-#include "mapper/ceres_solve.h"
+#include "mapper/solve/ceres_solve.h"
 #include "mapper/optimization/gauge_manifold.h"
 #include "mapper/optimization/point_reprojection_factor.h"
 #include "shared/core/log.h"
@@ -20,7 +20,7 @@
 #include "shared/vio/imu_preintegration.h"
 #include "shared/vio/pose_manifold.h"
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 namespace {
 
 constexpr double kMaxGaugePitchRad = 1.4;  // ~80 deg: the gauge manifold's Euler angles degrade
@@ -404,7 +404,7 @@ ceres::Solver::Options SolverOptions(const VisualInertialOptions& options, int m
                               ? options.num_threads
                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   ceres::Solver::Options s =
-      LevenbergMarquardtOptions(max_iterations, options.function_tolerance, num_threads);
+      solve::LevenbergMarquardtOptions(max_iterations, options.function_tolerance, num_threads);
   s.gradient_tolerance = options.gradient_tolerance;
   s.parameter_tolerance = options.parameter_tolerance;
   s.initial_trust_region_radius = 1e5;  // maplab's
@@ -448,7 +448,8 @@ void RejectOutliers(const VisualInertialOptions& options, map::Map* map, BatchSt
     }
     if (!lost) continue;
     map::Landmark& landmark = map->MutableLandmark(l.id);
-    if (EvaluateLandmarkQuality(*map, landmark, options.quality) != map::LandmarkQuality::kGood) {
+    if (landmark_quality::EvaluateLandmarkQuality(*map, landmark, options.quality) !=
+        map::LandmarkQuality::kGood) {
       landmark.quality = map::LandmarkQuality::kBad;
       l.active = false;
       ++report->landmarks_marked_bad;
@@ -559,7 +560,7 @@ core::Expected<OptimizationReport> OptimizeVisualInertial(map::Map* map,
       return core::FailedPrecondition("round " + std::to_string(report.rounds) +
                                       ": Ceres failed: " + summary.message);
     }
-    const int done = StepsTaken(summary);
+    const int done = solve::StepsTaken(summary);
     report.iterations += done;
     if (report.rounds == 1) report.initial_cost = summary.initial_cost;
     report.final_cost = summary.final_cost;
@@ -584,4 +585,4 @@ core::Expected<OptimizationReport> OptimizeVisualInertial(map::Map* map,
   return report;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

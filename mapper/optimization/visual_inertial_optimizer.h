@@ -39,12 +39,12 @@
 #include <string>
 #include <vector>
 
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "shared/core/progress.h"
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 
 // "auto" picks sparse_schur for problems with fewer vertices than this (see linear_solver).
 inline constexpr int kAutoSparseSchurMaxVertices = 300;
@@ -71,7 +71,8 @@ struct VisualInertialOptions {
   double function_tolerance = 1e-12;  // maplab's solver settings
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
-  LandmarkQualityOptions quality;  // re-applied to landmarks that lost observations
+  landmark_quality::LandmarkQualityOptions
+      quality;  // re-applied to landmarks that lost observations
 
   core::Status Validate() const;
 };
@@ -118,4 +119,4 @@ core::Expected<OptimizationReport> OptimizeVisualInertial(
     map::Map* map, const VisualInertialOptions& options,
     core::ProgressReporter* progress = nullptr);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

@@ -7,7 +7,7 @@
 
 #include <ceres/ceres.h>
 
-#include "mapper/ceres_solve.h"
+#include "mapper/solve/ceres_solve.h"
 #include "mapper/posegraph/factors.h"
 #include "mapper/posegraph/residuals.h"
 #include "mapper/posegraph/se2.h"
@@ -40,7 +40,7 @@ core::Status PoseGraphOptimizerOptions::Validate() const {
     return core::InvalidArgument("cauchy_scale " + core::FormatDouble(cauchy_scale) +
                                  ": expected > 0");
   }
-  return mapper::ValidateSolveLimits(max_iterations, function_tolerance, num_threads);
+  return solve::ValidateSolveLimits(max_iterations, function_tolerance, num_threads);
 }
 
 namespace {
@@ -79,7 +79,7 @@ core::Expected<PoseGraphSolveSummary> OptimizePoseGraph(const PoseGraphOptimizer
                                       " has no pose: initialize the graph first");
     }
   }
-  const mapper::SolveClock solve_clock;
+  const solve::SolveClock solve_clock;
   const bool is_3d = graph->dimension == GraphDimension::k3d;
   const bool switchable = options.robust == RobustKernel::kSwitchable;
 
@@ -130,12 +130,12 @@ core::Expected<PoseGraphSolveSummary> OptimizePoseGraph(const PoseGraphOptimizer
     problem.SetParameterBlockConstant(parameters.poses[id].data());
   }
 
-  ceres::Solver::Options solver_options = mapper::LevenbergMarquardtOptions(
+  ceres::Solver::Options solver_options = solve::LevenbergMarquardtOptions(
       options.max_iterations, options.function_tolerance, options.num_threads);
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   solver_options.gradient_tolerance = 1e-12;
   solver_options.parameter_tolerance = 1e-10;
-  mapper::IterationLogger log_iterations("posegraph");
+  solve::IterationLogger log_iterations("posegraph");
   if (options.log_iterations) solver_options.callbacks.push_back(&log_iterations);
 
   PoseGraphSolveSummary summary;
@@ -155,7 +155,7 @@ core::Expected<PoseGraphSolveSummary> OptimizePoseGraph(const PoseGraphOptimizer
   summary.final_cost = PoseGraphCost(*graph);
   summary.initial_objective = ceres_summary.initial_cost;
   summary.final_objective = ceres_summary.final_cost;
-  mapper::RecordOutcome(ceres_summary, solve_clock, &summary);
+  solve::RecordOutcome(ceres_summary, solve_clock, &summary);
   return summary;
 }
 

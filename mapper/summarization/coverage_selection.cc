@@ -14,7 +14,7 @@
 
 #include "shared/core/time.h"
 
-namespace longmap::mapper {
+namespace longmap::summarization {
 namespace {
 
 // K(l): the keyframes that see landmark l (the transpose of keyframe_landmarks).
@@ -296,4 +296,4 @@ core::Expected<CoverageSelection> SelectLandmarks(const CoverageProblem& problem
   return result;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::summarization

@@ -29,7 +29,7 @@
 
 #include "shared/core/status.h"
 
-namespace longmap::mapper {
+namespace longmap::summarization {
 
 struct CoverageProblem {
   std::vector<double> scores;                        // s_l >= 0, per landmark
@@ -68,4 +68,4 @@ core::Expected<CoverageSelection> SelectLandmarks(const CoverageProblem& problem
                                                   double slack_weight,
                                                   const CoverageSelectionOptions& options);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::summarization

@@ -7,7 +7,7 @@
 
 #include "shared/core/time.h"
 
-namespace longmap::mapper {
+namespace longmap::summarization {
 
 const char* SummarizationScoreName(SummarizationScore score) {
   switch (score) {
@@ -138,4 +138,4 @@ core::Expected<SummarizationReport> SummarizeLandmarks(map::Map* map,
   return report;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::summarization

@@ -19,7 +19,7 @@
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
-namespace longmap::mapper {
+namespace longmap::summarization {
 
 // What a landmark's score s_l rewards once coverage is settled (coverage comes first, see lambda).
 enum class SummarizationScore {
@@ -73,4 +73,4 @@ core::Expected<SummarizationReport> SummarizeLandmarks(map::Map* map,
                                                        const SummarizationOptions& options,
                                                        core::ProgressReporter* progress = nullptr);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::summarization

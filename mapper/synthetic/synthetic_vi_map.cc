@@ -10,7 +10,7 @@
 
 #include <Eigen/Geometry>
 
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "shared/core/so3.h"
 #include "shared/sensors/imu.h"
 #include "shared/sensors/rig.h"
@@ -397,8 +397,8 @@ core::Expected<SyntheticViMap> BuildSyntheticViMap(const SyntheticViMapOptions& 
     previous = id;
   }
   // Quality with maplab's rules, as filter-landmarks would set it: the optimizer uses good ones.
-  const core::Expected<mapper::LandmarkQualityResult> quality =
-      mapper::UpdateLandmarkQuality(&map, mapper::LandmarkQualityOptions{});
+  const core::Expected<landmark_quality::LandmarkQualityResult> quality =
+      landmark_quality::UpdateLandmarkQuality(&map, landmark_quality::LandmarkQualityOptions{});
   if (!quality.ok()) return quality.status();
   return result;
 }

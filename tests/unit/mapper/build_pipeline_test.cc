@@ -6,7 +6,7 @@
 
 #include "mapper/build_pipeline/build_pipeline.h"
 #include "mapper/synthetic/synthetic_sessions.h"
-#include "mapper/join.h"
+#include "mapper/join/join.h"
 #include "shared/map/consistency.h"
 
 namespace longmap::build_pipeline {
@@ -90,7 +90,7 @@ TEST(BuildPipelineTest, ReducesTheVertexAteOfDriftingSessions) {
       copy.MutableMission(m).T_G_M = s.true_T_W_M.at(m);
       copy.MutableMission(m).base_frame_known = true;
     }
-    ASSERT_TRUE(mapper::JoinMaps(std::move(copy), &reference).ok());
+    ASSERT_TRUE(join::JoinMaps(std::move(copy), &reference).ok());
   }
   BuildReport drift_only;
   EvaluateVertexAte(reference, &drift_only);

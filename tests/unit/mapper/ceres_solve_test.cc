@@ -1,8 +1,8 @@
-// mapper/ceres_solve.h: the limits' validation messages, the iteration count and outcome taken
-// from a Ceres summary, and a one-parameter solve with the shared Levenberg-Marquardt set-up that
-// must land on the known minimum.
+// mapper/solve/ceres_solve.h: the limits' validation messages, the iteration count and outcome
+// taken from a Ceres summary, and a one-parameter solve with the shared Levenberg-Marquardt set-up
+// that must land on the known minimum.
 
-#include "mapper/ceres_solve.h"
+#include "mapper/solve/ceres_solve.h"
 
 #include <cmath>
 #include <limits>
@@ -11,7 +11,7 @@
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
-namespace longmap::mapper {
+namespace longmap::solve {
 namespace {
 
 TEST(ValidateSolveLimits, NamesTheFieldAndItsValue) {
@@ -81,4 +81,4 @@ TEST(LevenbergMarquardtOptions, SolvesToTheKnownMinimumWithTheIterationLogger) {
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::solve

@@ -1,13 +1,13 @@
 // Joining maps: missions side by side, nothing renumbered, collisions rejected before any change.
 
-#include "mapper/join.h"
+#include "mapper/join/join.h"
 
 #include <gtest/gtest.h>
 
 #include "shared/map/consistency.h"
 #include "tests/unit/map/synthetic_map.h"
 
-namespace longmap::mapper {
+namespace longmap::join {
 namespace {
 
 TEST(JoinTest, JoinedMapHoldsBothAndPassesCheck) {
@@ -49,4 +49,4 @@ TEST(JoinTest, ACollidingIdIsRejectedAndTheTargetUnchanged) {
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::join

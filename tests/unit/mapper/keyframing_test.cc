@@ -2,7 +2,7 @@
 // vertices the landmark-support rule needs; kept vertices keep every observation, and the rest are
 // merged without losing IMU samples, relative-pose information or supported landmarks.
 
-#include "mapper/keyframing.h"
+#include "mapper/keyframing/keyframing.h"
 
 #include <cmath>
 #include <random>
@@ -16,7 +16,7 @@
 #include "tests/testing/pose_matchers.h"
 #include "tests/unit/mapper/hand_built_map.h"
 
-namespace longmap::mapper {
+namespace longmap::keyframing {
 namespace {
 
 using testing::BuildHandMap;
@@ -361,4 +361,4 @@ TEST(KeyframingTest, ComposedCovarianceMatchesSampledComposition) {
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::keyframing

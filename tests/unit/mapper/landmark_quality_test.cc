@@ -1,6 +1,6 @@
 // Landmark quality marks exactly the landmarks maplab's rules say: one hand-built case per rule.
 
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 
 #include <cmath>
 
@@ -8,7 +8,7 @@
 
 #include "tests/unit/mapper/hand_built_map.h"
 
-namespace longmap::mapper {
+namespace longmap::landmark_quality {
 namespace {
 
 // The test rig's camera looks along +y of the body with its centre at (-0.11c, 0.02, 0) in I.
@@ -91,4 +91,4 @@ TEST(LandmarkQualityTest, ThresholdsAreOptionsAndUpdateSetsAndRemoves) {
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::landmark_quality

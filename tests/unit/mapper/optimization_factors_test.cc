@@ -18,7 +18,7 @@
 #include "tests/testing/cost_function_check.h"
 #include "tests/testing/jacobian_check.h"
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 namespace {
 
 sensors::Camera EurocCamera() {
@@ -146,4 +146,4 @@ TEST(PositionYawFixedManifold, MovesOnlyRollAndPitchAndItsJacobianMatchesNumeric
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

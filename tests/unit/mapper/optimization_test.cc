@@ -19,7 +19,7 @@
 #include "shared/vio/imu_preintegration.h"
 #include "tests/testing/pose_matchers.h"
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 namespace {
 
 synthetic::SyntheticViMapOptions SmallMap(int missions) {
@@ -291,4 +291,4 @@ TEST(OptimizeVisualInertial, LeavesOutMissionsWithoutABaseFrameAndRefusesBadInpu
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

@@ -16,7 +16,7 @@
 #include "mapper/summarization/landmark_summarization.h"
 #include "shared/map/consistency.h"
 
-namespace longmap::mapper {
+namespace longmap::summarization {
 namespace {
 
 // The ILP's optimum by brute force: J over every subset of exactly `keep` landmarks.
@@ -201,4 +201,4 @@ TEST(SummarizeLandmarks, ReportsKeyframesThatCannotBeCoveredAndRefusesBadOptions
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::summarization

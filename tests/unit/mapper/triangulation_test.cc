@@ -1,6 +1,6 @@
 // Retriangulation recovers known landmark positions from noisy observations.
 
-#include "mapper/triangulation.h"
+#include "mapper/triangulation/triangulation.h"
 
 #include <random>
 
@@ -9,7 +9,7 @@
 #include "shared/map/consistency.h"
 #include "tests/unit/map/synthetic_map.h"
 
-namespace longmap::mapper {
+namespace longmap::triangulation {
 namespace {
 
 TEST(TriangulateRaysTest, ExactIntersectionAndDegenerateRays) {
@@ -88,4 +88,4 @@ TEST(RetriangulationTest, InvalidOptionsAreRejected) {
 }
 
 }  // namespace
-}  // namespace longmap::mapper
+}  // namespace longmap::triangulation

@@ -1,11 +1,11 @@
-#include "mapper/ceres_solve.h"
+#include "mapper/solve/ceres_solve.h"
 
 #include <algorithm>
 
 #include "shared/core/log.h"
 #include "shared/core/text.h"
 
-namespace longmap::mapper {
+namespace longmap::solve {
 
 core::Status ValidateSolveLimits(int max_iterations, double function_tolerance, int num_threads) {
   if (max_iterations < 0) {
@@ -45,4 +45,4 @@ int StepsTaken(const ceres::Solver::Summary& summary) {
   return std::max(0, static_cast<int>(summary.iterations.size()) - 1);
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::solve

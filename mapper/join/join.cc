@@ -1,6 +1,6 @@
-#include "mapper/join.h"
+#include "mapper/join/join.h"
 
-namespace longmap::mapper {
+namespace longmap::join {
 namespace {
 
 template <typename Table>
@@ -45,4 +45,4 @@ core::Status JoinMaps(map::Map source, map::Map* target) {
   return core::Status::Ok();
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::join

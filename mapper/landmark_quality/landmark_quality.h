@@ -16,7 +16,7 @@
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
-namespace longmap::mapper {
+namespace longmap::landmark_quality {
 
 struct LandmarkQualityOptions {
   int min_observers = 4;                   // observations
@@ -42,4 +42,4 @@ core::Expected<LandmarkQualityResult> UpdateLandmarkQuality(map::Map* map,
                                                             const LandmarkQualityOptions& options,
                                                             bool remove_bad = false);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::landmark_quality

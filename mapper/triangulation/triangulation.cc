@@ -1,11 +1,11 @@
-#include "mapper/triangulation.h"
+#include "mapper/triangulation/triangulation.h"
 
 #include <cmath>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
-namespace longmap::mapper {
+namespace longmap::triangulation {
 namespace {
 
 struct Ray {
@@ -16,7 +16,8 @@ struct Ray {
 };
 
 // Sum of squared normalized reprojection errors; +inf if the point is behind a camera.
-double Cost(const std::vector<Ray>& rays, const Eigen::Vector3d& X, Eigen::Matrix3d* H, Eigen::Vector3d* g) {
+double Cost(const std::vector<Ray>& rays, const Eigen::Vector3d& X, Eigen::Matrix3d* H,
+            Eigen::Vector3d* g) {
   double cost = 0.0;
   if (H != nullptr) {
     H->setZero();
@@ -69,13 +70,16 @@ Eigen::Vector3d Refine(const std::vector<Ray>& rays, Eigen::Vector3d X, int max_
 
 core::Status TriangulationOptions::Validate() const {
   if (min_observations < 2) {
-    return core::InvalidArgument("min_observations: expected >= 2, got " + std::to_string(min_observations));
+    return core::InvalidArgument("min_observations: expected >= 2, got " +
+                                 std::to_string(min_observations));
   }
   if (max_iterations < 0) {
-    return core::InvalidArgument("max_iterations: expected >= 0, got " + std::to_string(max_iterations));
+    return core::InvalidArgument("max_iterations: expected >= 0, got " +
+                                 std::to_string(max_iterations));
   }
   if (!(min_ray_angle_deg > 0.0 && min_ray_angle_deg < 90.0)) {
-    return core::InvalidArgument("min_ray_angle_deg: expected in (0, 90), got " + std::to_string(min_ray_angle_deg));
+    return core::InvalidArgument("min_ray_angle_deg: expected in (0, 90), got " +
+                                 std::to_string(min_ray_angle_deg));
   }
   return quality.Validate();
 }
@@ -146,10 +150,11 @@ core::Expected<RetriangulationResult> RetriangulateLandmarks(map::Map* map,
     }
   }
   if (error_count > 0) result.mean_reprojection_error_px = error_sum_px / error_count;
-  LONGMAP_ASSIGN_OR_RETURN(const LandmarkQualityResult quality, UpdateLandmarkQuality(map, options.quality));
+  LONGMAP_ASSIGN_OR_RETURN(const landmark_quality::LandmarkQualityResult quality,
+                           landmark_quality::UpdateLandmarkQuality(map, options.quality));
   result.good = quality.good;
   result.bad = quality.bad;
   return result;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::triangulation

@@ -1,11 +1,11 @@
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-namespace longmap::mapper {
+namespace longmap::landmark_quality {
 
 core::Status LandmarkQualityOptions::Validate() const {
   if (min_observers < 1) {
@@ -75,4 +75,4 @@ core::Expected<LandmarkQualityResult> UpdateLandmarkQuality(map::Map* map,
   return result;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::landmark_quality

@@ -47,7 +47,7 @@
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
-namespace longmap::mapper {
+namespace longmap::keyframing {
 
 struct KeyframingOptions {
   double kf_distance_m = 0.75;         // m, translation to the last keyframe
@@ -103,4 +103,4 @@ struct KeyframingResult {
 core::Expected<KeyframingResult> KeyframeMap(map::Map* map, const KeyframingOptions& options,
                                              core::ProgressReporter* progress = nullptr);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::keyframing

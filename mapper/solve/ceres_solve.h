@@ -14,7 +14,7 @@
 
 #include "shared/core/status.h"
 
-namespace longmap::mapper {
+namespace longmap::solve {
 
 // max_iterations >= 0, function_tolerance >= 0 (not NaN), num_threads >= 1; the message names the
 // field and its value, e.g. "num_threads 0: expected >= 1".
@@ -68,4 +68,4 @@ void RecordOutcome(const ceres::Solver::Summary& ceres_summary, const SolveClock
   summary->cpu_seconds = clock.CpuSeconds();
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::solve

@@ -1,4 +1,4 @@
-#include "mapper/keyframing.h"
+#include "mapper/keyframing/keyframing.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-namespace longmap::mapper {
+namespace longmap::keyframing {
 namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
@@ -322,4 +322,4 @@ core::Expected<KeyframingResult> KeyframeMap(map::Map* map, const KeyframingOpti
   return result;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::keyframing

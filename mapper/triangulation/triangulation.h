@@ -19,18 +19,18 @@
 
 #include <Eigen/Core>
 
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "shared/core/progress.h"
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
-namespace longmap::mapper {
+namespace longmap::triangulation {
 
 struct TriangulationOptions {
   int min_observations = 2;          // maplab's minimum for rtl
   int max_iterations = 10;           // LM iterations of the refinement
   double min_ray_angle_deg = 0.1;    // deg; the linear step fails with less parallax than this
-  LandmarkQualityOptions quality;    // applied after retriangulation
+  landmark_quality::LandmarkQualityOptions quality;    // applied after retriangulation
 
   core::Status Validate() const;
 };
@@ -55,4 +55,4 @@ core::Expected<RetriangulationResult> RetriangulateLandmarks(map::Map* map,
                                                              const TriangulationOptions& options,
                                                              core::ProgressReporter* progress = nullptr);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::triangulation

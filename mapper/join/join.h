@@ -7,9 +7,9 @@
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
-namespace longmap::mapper {
+namespace longmap::join {
 
 // Moves everything of `source` into `target`. On an id collision `target` is unchanged.
 core::Status JoinMaps(map::Map source, map::Map* target);
 
-}  // namespace longmap::mapper
+}  // namespace longmap::join
