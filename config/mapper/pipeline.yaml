@@ -95,7 +95,8 @@ optimize:                          # maplab's optvi (mapper/optimization/visual_
   loss: cauchy                     # cauchy, huber or none
   loss_scale: 3.0                  # keypoint sigmas
   optimize_base_frames: false
-  linear_solver: sparse_schur      # or iterative_schur
+  linear_solver: auto              # auto (sparse_schur below 300 vertices), sparse_schur or
+                                   # iterative_schur
   num_threads: 0                   # 0: all hardware threads
   quality:
     min_observers: 4

@@ -40,27 +40,27 @@ struct PipelineState {
 };
 
 // Runs one step; *summary gets its one-line result, *skipped whether it had nothing to do.
-core::Status RunStep(const std::string& name, PipelineState* state, std::string* summary, bool* skipped) {
+core::Status RunStep(BuildStep step, PipelineState* state, std::string* summary, bool* skipped) {
   map::Map* map = state->map;
   const BuildPipelineOptions& options = *state->options;
   *skipped = false;
-  if (name == "keyframe") {
+  if (step == BuildStep::kKeyframe) {
     LONGMAP_ASSIGN_OR_RETURN(const keyframing::KeyframingResult r,
                              keyframing::KeyframeMap(map, options.keyframe));
     *summary = Format("%ld -> %ld vertices", static_cast<long>(r.vertices_before), static_cast<long>(r.vertices_after));
-  } else if (name == "filter_landmarks") {
+  } else if (step == BuildStep::kFilterLandmarks) {
     LONGMAP_ASSIGN_OR_RETURN(const landmark_quality::LandmarkQualityResult r,
                              landmark_quality::UpdateLandmarkQuality(map, options.filter_landmarks,
                                                                      options.remove_bad_landmarks));
     *summary = Format("%ld good, %ld bad, %ld removed", static_cast<long>(r.good), static_cast<long>(r.bad),
                       static_cast<long>(r.removed));
-  } else if (name == "align") {
+  } else if (step == BuildStep::kAlign) {
     LONGMAP_ASSIGN_OR_RETURN(const loc::DescriptorProjection* projection, state->Projection());
     LONGMAP_ASSIGN_OR_RETURN(const alignment::MissionAlignmentReport r,
                              alignment::AlignMissions(map, options.align, projection));
     *summary = Format("%zu aligned, %zu already known, %zu unaligned", r.aligned.size(), r.known_before.size(),
                       r.unaligned.size());
-  } else if (name == "relax") {
+  } else if (step == BuildStep::kRelax) {
     LONGMAP_ASSIGN_OR_RETURN(const loc::DescriptorProjection* projection, state->Projection());
     LONGMAP_ASSIGN_OR_RETURN(loop_closure::RelaxationReport r,
                              loop_closure::RelaxMap(map, options.relax, &state->ids, projection));
@@ -68,7 +68,7 @@ core::Status RunStep(const std::string& name, PipelineState* state, std::string*
     state->have_relax_matches = true;
     *summary = Format("%d loop edges added (%d in the graph, %zu switched off), largest correction %.3f m",
                       r.loop_edges_added, r.loop_edges_total, r.solve.loops_switched_off, r.max_vertex_correction_m);
-  } else if (name == "merge_landmarks") {
+  } else if (step == BuildStep::kMergeLandmarks) {
     if (!state->have_relax_matches) {
       LONGMAP_ASSIGN_OR_RETURN(const loc::DescriptorProjection* projection, state->Projection());
       LONGMAP_ASSIGN_OR_RETURN(loop_closure::LoopDetectionResult detection,
@@ -84,18 +84,18 @@ core::Status RunStep(const std::string& name, PipelineState* state, std::string*
     *summary = Format("%ld landmarks merged into %ld (%ld across missions), %ld matches rejected by distance",
                       static_cast<long>(r.landmarks_merged), static_cast<long>(r.groups),
                       static_cast<long>(r.across_missions), static_cast<long>(r.rejected_distance));
-  } else if (name == "retriangulate") {
+  } else if (step == BuildStep::kRetriangulate) {
     LONGMAP_ASSIGN_OR_RETURN(const triangulation::RetriangulationResult r,
                              triangulation::RetriangulateLandmarks(map, options.retriangulate));
     *summary = Format("%ld triangulated, %ld failed, %ld good, mean reprojection %.2f px",
                       static_cast<long>(r.triangulated), static_cast<long>(r.failed), static_cast<long>(r.good),
                       r.mean_reprojection_error_px);
-  } else if (name == "optimize") {
+  } else if (step == BuildStep::kOptimize) {
     LONGMAP_ASSIGN_OR_RETURN(const optimization::OptimizationReport r,
                              optimization::OptimizeVisualInertial(map, options.optimize));
     *summary = Format("%d missions, %d iterations, cost %.4g -> %.4g, %ld observations rejected", r.missions,
                       r.iterations, r.initial_cost, r.final_cost, static_cast<long>(r.rejected_observations));
-  } else if (name == "summarize") {
+  } else if (step == BuildStep::kSummarize) {
     if (options.summarize.keep <= 0) {
       *skipped = true;
       *summary = "skipped (summarize.keep is 0)";
@@ -104,8 +104,6 @@ core::Status RunStep(const std::string& name, PipelineState* state, std::string*
     LONGMAP_ASSIGN_OR_RETURN(const summarization::SummarizationReport r,
                              summarization::SummarizeLandmarks(map, options.summarize));
     *summary = Format("%ld of %ld landmarks kept", static_cast<long>(r.kept), static_cast<long>(r.landmarks_before));
-  } else {
-    LONGMAP_CHECK(false, "step names are validated: " + name);
   }
   return core::Status::Ok();
 }
@@ -165,11 +163,12 @@ core::Expected<BuildReport> RunBuildPipeline(std::vector<map::Map> maps, const B
   state.options = &options;
   state.ids = options.id_seed == 0 ? map::IdGenerator::FromEntropy() : map::IdGenerator(options.id_seed);
   state.report = &report;
-  for (const std::string& name : options.steps) {
+  for (const BuildStep build_step : options.steps) {
+    const std::string name = BuildStepName(build_step);
     const auto step_start = std::chrono::steady_clock::now();
     StepReport step;
     step.name = name;
-    const core::Status status = RunStep(name, &state, &step.summary, &step.skipped);
+    const core::Status status = RunStep(build_step, &state, &step.summary, &step.skipped);
     if (!status.ok()) return status.WithContext("pipeline: step '" + name + "'");
     step.seconds = SecondsSince(step_start);
     LONGMAP_LOG_INFO("build: {} ({:.2f} s): {}", name, step.seconds, step.summary);

@@ -33,15 +33,28 @@
 
 namespace longmap::build_pipeline {
 
-// Step names as the yaml spells them.
-inline constexpr const char* kStepNames[] = {"keyframe",        "filter_landmarks", "align",
-                                             "relax",           "merge_landmarks",  "retriangulate",
-                                             "optimize",        "summarize"};
+enum class BuildStep {
+  kKeyframe,
+  kFilterLandmarks,
+  kAlign,
+  kRelax,
+  kMergeLandmarks,
+  kRetriangulate,
+  kOptimize,
+  kSummarize
+};
+// The step's name as the yaml and the report spell it: "keyframe", "filter_landmarks", ...
+const char* BuildStepName(BuildStep step);
+// The step named so; else InvalidArgument "expected keyframe, filter_landmarks, align, relax,
+// merge_landmarks, retriangulate, optimize or summarize, got '<name>'".
+core::Expected<BuildStep> BuildStepFromName(const std::string& name);
 
 struct BuildPipelineOptions {
-  std::vector<std::string> steps = {"keyframe",        "filter_landmarks", "align",
-                                    "relax",           "merge_landmarks",  "retriangulate",
-                                    "optimize",        "filter_landmarks", "summarize"};
+  std::vector<BuildStep> steps = {BuildStep::kKeyframe,       BuildStep::kFilterLandmarks,
+                                  BuildStep::kAlign,          BuildStep::kRelax,
+                                  BuildStep::kMergeLandmarks, BuildStep::kRetriangulate,
+                                  BuildStep::kOptimize,       BuildStep::kFilterLandmarks,
+                                  BuildStep::kSummarize};
   std::string projection_file;  // descriptor projection; empty: learned from the map's tracks
   uint64_t id_seed = 0;         // ids of new edges; 0: from entropy
   // maplab's rules alone (kf_min_landmark_observations 0): the landmark-support rule keeps about

@@ -1,9 +1,8 @@
 // BuildPipelineOptions: validation and the yaml form (config/mapper/pipeline.yaml documents
 // every key). One reader function per step's options, so the file's layout mirrors the structs.
 
-#include <algorithm>
-#include <iterator>
 #include <string>
+#include <vector>
 
 #include "mapper/build_pipeline/build_pipeline.h"
 #include "shared/core/text.h"
@@ -87,10 +86,22 @@ void ReadOptimization(core::YamlOptionsReader* r, optimization::VisualInertialOp
   r->Read("max_iterations", &o->max_iterations);
   r->Read("iterations_per_round", &o->iterations_per_round);
   r->Read("max_reprojection_error_px", &o->max_reprojection_error_px);
-  r->Read("loss", &o->loss);
+  std::string loss = optimization::RobustLossName(o->loss);
+  r->Read("loss", &loss);
+  if (const auto parsed = optimization::RobustLossFromName(loss); parsed.ok()) {
+    o->loss = *parsed;
+  } else {
+    r->Fail("loss", parsed.status().message());
+  }
   r->Read("loss_scale", &o->loss_scale);
   r->Read("optimize_base_frames", &o->optimize_base_frames);
-  r->Read("linear_solver", &o->linear_solver);
+  std::string linear_solver = optimization::LinearSolverName(o->linear_solver);
+  r->Read("linear_solver", &linear_solver);
+  if (const auto parsed = optimization::LinearSolverFromName(linear_solver); parsed.ok()) {
+    o->linear_solver = *parsed;
+  } else {
+    r->Fail("linear_solver", parsed.status().message());
+  }
   r->Read("num_threads", &o->num_threads);
 }
 
@@ -119,15 +130,43 @@ void ReadSummarization(core::YamlOptionsReader* r, summarization::SummarizationO
 
 }  // namespace
 
-core::Status BuildPipelineOptions::Validate() const {
-  for (const std::string& step : steps) {
-    if (std::find_if(std::begin(kStepNames), std::end(kStepNames),
-                     [&](const char* name) { return step == name; }) == std::end(kStepNames)) {
-      return core::InvalidArgument("pipeline: unknown step '" + step +
-                                   "' (expected keyframe, filter_landmarks, align, relax, merge_landmarks, "
-                                   "retriangulate, optimize or summarize)");
-    }
+constexpr BuildStep kAllSteps[] = {BuildStep::kKeyframe,       BuildStep::kFilterLandmarks,
+                                   BuildStep::kAlign,          BuildStep::kRelax,
+                                   BuildStep::kMergeLandmarks, BuildStep::kRetriangulate,
+                                   BuildStep::kOptimize,       BuildStep::kSummarize};
+
+const char* BuildStepName(BuildStep step) {
+  switch (step) {
+    case BuildStep::kKeyframe:
+      return "keyframe";
+    case BuildStep::kFilterLandmarks:
+      return "filter_landmarks";
+    case BuildStep::kAlign:
+      return "align";
+    case BuildStep::kRelax:
+      return "relax";
+    case BuildStep::kMergeLandmarks:
+      return "merge_landmarks";
+    case BuildStep::kRetriangulate:
+      return "retriangulate";
+    case BuildStep::kOptimize:
+      return "optimize";
+    case BuildStep::kSummarize:
+      return "summarize";
   }
+  return "unknown";
+}
+
+core::Expected<BuildStep> BuildStepFromName(const std::string& name) {
+  for (BuildStep step : kAllSteps) {
+    if (name == BuildStepName(step)) return step;
+  }
+  return core::InvalidArgument(
+      "expected keyframe, filter_landmarks, align, relax, merge_landmarks, retriangulate, "
+      "optimize or summarize, got '" + name + "'");
+}
+
+core::Status BuildPipelineOptions::Validate() const {
   LONGMAP_RETURN_IF_ERROR(keyframe.Validate().WithContext("pipeline: keyframe"));
   LONGMAP_RETURN_IF_ERROR(filter_landmarks.Validate().WithContext("pipeline: filter_landmarks"));
   LONGMAP_RETURN_IF_ERROR(align.Validate().WithContext("pipeline: align"));
@@ -140,7 +179,20 @@ core::Status BuildPipelineOptions::Validate() const {
 }
 
 void ReadBuildPipelineOptions(core::YamlOptionsReader* reader, BuildPipelineOptions* options) {
-  reader->Read("steps", &options->steps);
+  if (reader->Has("steps")) {
+    std::vector<std::string> names;
+    reader->Read("steps", &names);
+    std::vector<BuildStep> steps;
+    for (const std::string& name : names) {
+      const core::Expected<BuildStep> step = BuildStepFromName(name);
+      if (!step.ok()) {
+        reader->Fail("steps", step.status().message());
+        break;
+      }
+      steps.push_back(*step);
+    }
+    options->steps = std::move(steps);
+  }
   reader->Read("projection_file", &options->projection_file);
   int64_t id_seed = static_cast<int64_t>(options->id_seed);
   reader->Read("id_seed", &id_seed);

@@ -78,7 +78,8 @@ int RunBenchBa(int argc, char** argv) {
   app.add_option("--seed", map_options.seed, "random seed")->capture_default_str();
   app.add_option("--iterations", options.max_iterations, "Levenberg-Marquardt iterations (0: none)")
       ->capture_default_str();
-  app.add_option("--linear-solver", options.linear_solver, "auto, sparse_schur or iterative_schur")
+  std::string linear_solver = optimization::LinearSolverName(options.linear_solver);
+  app.add_option("--linear-solver", linear_solver, "auto, sparse_schur or iterative_schur")
       ->capture_default_str();
   app.add_option("--threads", options.num_threads, "Ceres threads; 0: all hardware threads")
       ->capture_default_str();
@@ -89,6 +90,12 @@ int RunBenchBa(int argc, char** argv) {
   app.add_option("--save", save, "write the synthetic map (before optimization) to this file");
   AddJsonFlag(&app, &json);
   if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
+  const core::Expected<optimization::LinearSolver> parsed_solver =
+      optimization::LinearSolverFromName(linear_solver);
+  if (!parsed_solver.ok()) {
+    return Fail("bench-ba", "bench-ba option linear_solver: " + parsed_solver.status().message());
+  }
+  options.linear_solver = *parsed_solver;
   const bool optimize = options.max_iterations > 0;
   options.iterations_per_round = std::max(1, options.max_iterations);  // one round: no rejection
   if (optimize) {
@@ -120,7 +127,7 @@ int RunBenchBa(int argc, char** argv) {
                            {"observations_per_keyframe", static_cast<double>(stats.observations) /
                                                              static_cast<double>(stats.vertices)},
                            {"generate_seconds", generate_seconds},
-                           {"linear_solver", options.linear_solver},
+                           {"linear_solver", optimization::LinearSolverName(options.linear_solver)},
                            {"threads", options.num_threads}};
   if (optimize) {
     const auto report = optimization::OptimizeVisualInertial(&map, options);

@@ -56,18 +56,31 @@ int RunOptimize(int argc, char** argv) {
   app.add_option("--max-reprojection-error-px", options.max_reprojection_error_px,
                  "observations reprojecting worse than this after a round are unlinked, px")
       ->capture_default_str();
-  app.add_option("--loss", options.loss, "robust loss: cauchy, huber or none")
-      ->capture_default_str();
+  std::string loss = optimization::RobustLossName(options.loss);
+  app.add_option("--loss", loss, "robust loss: cauchy, huber or none")->capture_default_str();
   app.add_option("--loss-scale", options.loss_scale, "robust loss scale, in keypoint sigmas")
       ->capture_default_str();
   app.add_flag("--optimize-base-frames", options.optimize_base_frames,
                "optimize T_G_M of missions other than each component's anchor");
-  app.add_option("--linear-solver", options.linear_solver, "auto, sparse_schur or iterative_schur")
+  std::string linear_solver = optimization::LinearSolverName(options.linear_solver);
+  app.add_option("--linear-solver", linear_solver, "auto, sparse_schur or iterative_schur")
       ->capture_default_str();
   app.add_option("--threads", options.num_threads, "Ceres threads; 0: all hardware threads")
       ->capture_default_str();
   AddJsonFlag(&app, &json);
   if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
+  const core::Expected<optimization::RobustLoss> parsed_loss =
+      optimization::RobustLossFromName(loss);
+  if (!parsed_loss.ok()) {
+    return Fail("optimize", "optimize option loss: " + parsed_loss.status().message());
+  }
+  options.loss = *parsed_loss;
+  const core::Expected<optimization::LinearSolver> parsed_solver =
+      optimization::LinearSolverFromName(linear_solver);
+  if (!parsed_solver.ok()) {
+    return Fail("optimize", "optimize option linear_solver: " + parsed_solver.status().message());
+  }
+  options.linear_solver = *parsed_solver;
   if (const core::Status valid = options.Validate(); !valid.ok())
     return Fail("optimize", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);

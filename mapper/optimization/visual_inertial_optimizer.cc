@@ -320,9 +320,16 @@ struct RoundProblem {
 RoundProblem BuildRound(const VisualInertialOptions& options, BatchState* state,
                         ceres::Manifold* pose_manifold, ceres::Manifold* gauge_manifold) {
   RoundProblem round;
-  if (options.loss == "cauchy")
-    round.loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
-  if (options.loss == "huber") round.loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  switch (options.loss) {
+    case RobustLoss::kCauchy:
+      round.loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+      break;
+    case RobustLoss::kHuber:
+      round.loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+      break;
+    case RobustLoss::kNone:
+      break;
+  }
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -410,8 +417,8 @@ ceres::Solver::Options SolverOptions(const VisualInertialOptions& options, int m
   s.initial_trust_region_radius = 1e5;  // maplab's
   s.max_trust_region_radius = 1e20;
   s.jacobi_scaling = true;
-  const bool iterative = options.linear_solver == "iterative_schur" ||
-                         (options.linear_solver == "auto" &&
+  const bool iterative = options.linear_solver == LinearSolver::kIterativeSchur ||
+                         (options.linear_solver == LinearSolver::kAuto &&
                           num_vertices >= static_cast<size_t>(kAutoSparseSchurMaxVertices));
   if (iterative) {
     s.linear_solver_type = ceres::ITERATIVE_SCHUR;
@@ -479,6 +486,46 @@ double SecondsSince(core::TimeNs start_ns) {
 
 }  // namespace
 
+const char* RobustLossName(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kCauchy:
+      return "cauchy";
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kNone:
+      return "none";
+  }
+  return "unknown";
+}
+
+core::Expected<RobustLoss> RobustLossFromName(const std::string& name) {
+  for (RobustLoss loss : {RobustLoss::kCauchy, RobustLoss::kHuber, RobustLoss::kNone}) {
+    if (name == RobustLossName(loss)) return loss;
+  }
+  return core::InvalidArgument("expected cauchy, huber or none, got '" + name + "'");
+}
+
+const char* LinearSolverName(LinearSolver solver) {
+  switch (solver) {
+    case LinearSolver::kAuto:
+      return "auto";
+    case LinearSolver::kSparseSchur:
+      return "sparse_schur";
+    case LinearSolver::kIterativeSchur:
+      return "iterative_schur";
+  }
+  return "unknown";
+}
+
+core::Expected<LinearSolver> LinearSolverFromName(const std::string& name) {
+  for (LinearSolver solver :
+       {LinearSolver::kAuto, LinearSolver::kSparseSchur, LinearSolver::kIterativeSchur}) {
+    if (name == LinearSolverName(solver)) return solver;
+  }
+  return core::InvalidArgument("expected auto, sparse_schur or iterative_schur, got '" + name +
+                               "'");
+}
+
 core::Status VisualInertialOptions::Validate() const {
   auto fail = [](const std::string& field, const std::string& what) {
     return core::InvalidArgument("optimize option " + field + ": " + what);
@@ -493,16 +540,8 @@ core::Status VisualInertialOptions::Validate() const {
     return fail("max_reprojection_error_px",
                 "expected > 0, got " + std::to_string(max_reprojection_error_px));
   }
-  if (loss != "cauchy" && loss != "huber" && loss != "none") {
-    return fail("loss", "expected cauchy, huber or none, got '" + loss + "'");
-  }
   if (!(loss_scale > 0.0))
     return fail("loss_scale", "expected > 0, got " + std::to_string(loss_scale));
-  if (linear_solver != "auto" && linear_solver != "sparse_schur" &&
-      linear_solver != "iterative_schur") {
-    return fail("linear_solver",
-                "expected auto, sparse_schur or iterative_schur, got '" + linear_solver + "'");
-  }
   if (num_threads < 0)
     return fail("num_threads", "expected >= 0, got " + std::to_string(num_threads));
   if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||

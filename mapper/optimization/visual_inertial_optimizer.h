@@ -49,24 +49,37 @@ namespace longmap::optimization {
 // "auto" picks sparse_schur for problems with fewer vertices than this (see linear_solver).
 inline constexpr int kAutoSparseSchurMaxVertices = 300;
 
+// The robust loss rho on the whitened reprojection residuals (Ceres' CauchyLoss, HuberLoss).
+enum class RobustLoss { kCauchy, kHuber, kNone };
+const char* RobustLossName(RobustLoss loss);  // "cauchy", "huber", "none"
+// The loss named so; else InvalidArgument "expected cauchy, huber or none, got '<name>'".
+core::Expected<RobustLoss> RobustLossFromName(const std::string& name);
+
+// How each LM step's linear system is solved (see VisualInertialOptions::linear_solver).
+enum class LinearSolver { kAuto, kSparseSchur, kIterativeSchur };
+const char* LinearSolverName(LinearSolver solver);  // "auto", "sparse_schur", "iterative_schur"
+// The solver named so; else InvalidArgument "expected auto, sparse_schur or iterative_schur, got
+// '<name>'".
+core::Expected<LinearSolver> LinearSolverFromName(const std::string& name);
+
 struct VisualInertialOptions {
   int max_iterations = 30;        // LM iterations over all rounds (maplab's ba_num_iterations)
   int iterations_per_round = 10;  // outlier rejection and re-preintegration between rounds
   // px; maplab's outlier solver uses 50 px, but we reject only after a round has converged, where
   // an inlier with ~1 px keypoint noise lies far below 10 px.
   double max_reprojection_error_px = 10.0;
-  std::string loss = "cauchy";        // "cauchy", "huber" or "none"
+  RobustLoss loss = RobustLoss::kCauchy;
   double loss_scale = 3.0;            // of the whitened residual, i.e. in keypoint sigmas
   bool optimize_base_frames = false;  // free T_G_M of non-anchor missions (see the gauge above)
-  // "auto", "iterative_schur" (PCG on the implicit Schur complement, SCHUR_JACOBI
-  // preconditioner) or "sparse_schur" (explicit Schur complement, CHOLMOD). Measured with
+  // kAuto, kIterativeSchur (PCG on the implicit Schur complement, SCHUR_JACOBI
+  // preconditioner) or kSparseSchur (explicit Schur complement, CHOLMOD). Measured with
   // `longmap bench-ba`, 4 missions, 2 cores, sparse vs iterative: 525 keyframes / 182k
   // observations 4.5 vs 1.1 s per iteration; 2100 / 730k 85 vs 3.1 s and 2.1 vs 0.76 GB.
   // Overlapping missions make the reduced camera matrix a wide band whose Cholesky factor grows
   // as n * band^2, so sparse_schur cannot reach the paper's scale; on the tests' 120-keyframe maps
   // it is the faster one (one exact step where PCG needs hundreds of products) and converges
-  // tighter. "auto": sparse_schur below kAutoSparseSchurMaxVertices vertices, else iterative.
-  std::string linear_solver = "auto";
+  // tighter. kAuto: sparse_schur below kAutoSparseSchurMaxVertices vertices, else iterative.
+  LinearSolver linear_solver = LinearSolver::kAuto;
   int num_threads = 0;                // 0: std::thread::hardware_concurrency()
   double function_tolerance = 1e-12;  // maplab's solver settings
   double gradient_tolerance = 1e-10;

@@ -31,6 +31,8 @@ TEST(BuildPipelineOptionsTest, TheShippedPipelineFileHoldsTheDefaults) {
   EXPECT_EQ(loaded->relax.optimizer.robust, posegraph::RobustKernel::kSwitchable);
   EXPECT_EQ(loaded->merge_landmarks.max_distance_m, defaults.merge_landmarks.max_distance_m);
   EXPECT_EQ(loaded->optimize.max_iterations, defaults.optimize.max_iterations);
+  EXPECT_EQ(loaded->optimize.loss, defaults.optimize.loss);
+  EXPECT_EQ(loaded->optimize.linear_solver, defaults.optimize.linear_solver);
   EXPECT_EQ(loaded->summarize.keep, 0);
 }
 
@@ -45,8 +47,19 @@ TEST(BuildPipelineOptionsTest, UnknownKeysAndStepsAreErrors) {
   loaded = LoadBuildPipelineOptions(step);
   ASSERT_FALSE(loaded.ok());
   EXPECT_EQ(loaded.status().message(),
-            step + ": pipeline: unknown step 'relaxx' (expected keyframe, filter_landmarks, align, relax, "
-                   "merge_landmarks, retriangulate, optimize or summarize)");
+            step + ":1: key 'steps' expected keyframe, filter_landmarks, align, relax, "
+                   "merge_landmarks, retriangulate, optimize or summarize, got 'relaxx'");
+
+  const std::string loss = WriteTemp("loss.yaml", "optimize:\n  loss: tukey\n");
+  loaded = LoadBuildPipelineOptions(loss);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.status().message(),
+            loss + ":2: key 'optimize.loss' expected cauchy, huber or none, got 'tukey'");
+  const std::string solver = WriteTemp("solver.yaml", "optimize:\n  linear_solver: dense\n");
+  loaded = LoadBuildPipelineOptions(solver);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_EQ(loaded.status().message(), solver + ":2: key 'optimize.linear_solver' expected auto, "
+                                                "sparse_schur or iterative_schur, got 'dense'");
 
   const std::string robust = WriteTemp("robust.yaml", "relax:\n  robust: huber\n");
   loaded = LoadBuildPipelineOptions(robust);
@@ -97,8 +110,9 @@ TEST(BuildPipelineTest, ReducesTheVertexAteOfDriftingSessions) {
   ASSERT_TRUE(drift_only.ate_rmse_m.has_value());
 
   BuildPipelineOptions options;
-  options.steps = {"keyframe", "filter_landmarks", "align", "relax", "merge_landmarks", "retriangulate",
-                   "filter_landmarks"};  // no IMU edges in these maps: no optimize
+  options.steps = {BuildStep::kKeyframe,       BuildStep::kFilterLandmarks, BuildStep::kAlign,
+                   BuildStep::kRelax,          BuildStep::kMergeLandmarks,  BuildStep::kRetriangulate,
+                   BuildStep::kFilterLandmarks};  // no IMU edges in these maps: no optimize
   options.id_seed = 5;
   map::Map built;
   auto report = RunBuildPipeline(std::move(maps), options, &built);
@@ -110,7 +124,9 @@ TEST(BuildPipelineTest, ReducesTheVertexAteOfDriftingSessions) {
   EXPECT_GT(report->merged_landmarks, 100);
   ASSERT_EQ(report->steps.size(), options.steps.size() + 1);
   EXPECT_EQ(report->steps.front().name, "join");
-  for (size_t i = 0; i < options.steps.size(); ++i) EXPECT_EQ(report->steps[i + 1].name, options.steps[i]);
+  for (size_t i = 0; i < options.steps.size(); ++i) {
+    EXPECT_EQ(report->steps[i + 1].name, BuildStepName(options.steps[i]));
+  }
   ASSERT_TRUE(report->ate_rmse_m.has_value());
   std::printf("vertex ATE: %.3f m from drift alone (true base frames), %.3f m after the pipeline, over %.0f m\n",
               *drift_only.ate_rmse_m, *report->ate_rmse_m, report->ground_truth_distance_m);
@@ -123,7 +139,7 @@ TEST(BuildPipelineTest, AFailingStepIsNamed) {
   std::vector<synthetic::SyntheticSessions> truth;
   std::vector<map::Map> maps = SessionMaps(&truth);
   BuildPipelineOptions options;
-  options.steps = {"optimize"};  // the synthetic maps have no IMU edges
+  options.steps = {BuildStep::kOptimize};  // the synthetic maps have no IMU edges
   map::Map built;
   auto report = RunBuildPipeline(std::move(maps), options, &built);
   ASSERT_FALSE(report.ok());

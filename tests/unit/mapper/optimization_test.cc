@@ -274,11 +274,18 @@ TEST(OptimizeVisualInertial, LeavesOutMissionsWithoutABaseFrameAndRefusesBadInpu
   EXPECT_EQ(report.cross_mission_terms, 0);
   EXPECT_TRUE(testing::PosesNear(s.map.vertex(some).T_M_I, untouched, 0.0, 0.0));
 
+  EXPECT_EQ(RobustLossFromName("tukey").status().message(),
+            "expected cauchy, huber or none, got 'tukey'");
+  EXPECT_EQ(LinearSolverFromName("dense_qr").status().message(),
+            "expected auto, sparse_schur or iterative_schur, got 'dense_qr'");
+  for (RobustLoss loss : {RobustLoss::kCauchy, RobustLoss::kHuber, RobustLoss::kNone}) {
+    EXPECT_EQ(RobustLossFromName(RobustLossName(loss)).value(), loss);
+  }
+  for (LinearSolver solver :
+       {LinearSolver::kAuto, LinearSolver::kSparseSchur, LinearSolver::kIterativeSchur}) {
+    EXPECT_EQ(LinearSolverFromName(LinearSolverName(solver)).value(), solver);
+  }
   VisualInertialOptions bad = TestOptions();
-  bad.loss = "tukey";
-  EXPECT_EQ(OptimizeVisualInertial(&s.map, bad).status().message(),
-            "optimize option loss: expected cauchy, huber or none, got 'tukey'");
-  bad = TestOptions();
   bad.max_reprojection_error_px = 0.0;
   EXPECT_EQ(OptimizeVisualInertial(&s.map, bad).status().message(),
             "optimize option max_reprojection_error_px: expected > 0, got 0.000000");
