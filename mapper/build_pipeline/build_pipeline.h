@@ -15,6 +15,8 @@
 // merge_landmarks runs its own detection).
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +29,7 @@
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "mapper/summarization/landmark_summarization.h"
 #include "mapper/triangulation/triangulation.h"
+#include "shared/core/progress.h"
 #include "shared/core/status.h"
 #include "shared/core/yaml_options.h"
 #include "shared/map/map.h"
@@ -106,11 +109,19 @@ struct BuildReport {
   int64_t ate_vertices = 0;
 };
 
+// Makes the progress reporter of one part of a step. `options` holds its label, "<step>: <what is
+// counted>" ("join: maps", "optimize: iterations", ...), and its total when known; the pipeline
+// hands the reporter to the step and destroys it (so finishes it) when that part ends.
+using StepProgressFactory =
+    std::function<std::unique_ptr<core::ProgressReporter>(const core::ProgressOptions& options)>;
+
 // Joins `maps` (in order) and runs the steps on the result, which is returned in *out. Fails on
 // invalid options, an id collision in the join, or a step that fails (the message names the
-// step); a mission that cannot be aligned is reported, not an error.
-core::Expected<BuildReport> RunBuildPipeline(std::vector<map::Map> maps, const BuildPipelineOptions& options,
-                                             map::Map* out);
+// step); a mission that cannot be aligned is reported, not an error. With `progress`, every step
+// (the join included) reports through a reporter of its own; without, the run is silent.
+core::Expected<BuildReport> RunBuildPipeline(std::vector<map::Map> maps,
+                                             const BuildPipelineOptions& options, map::Map* out,
+                                             const StepProgressFactory& progress = nullptr);
 
 // The ATE fields of BuildReport for `map` (evaluation only: reads the ground truth).
 void EvaluateVertexAte(const map::Map& map, BuildReport* report);

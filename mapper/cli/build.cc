@@ -2,6 +2,7 @@
 // (mapper/build_pipeline/build_pipeline.h).
 
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "mapper/build_pipeline/build_pipeline.h"
 #include "mapper/cli/command.h"
 #include "mapper/cli/map_io.h"
+#include "shared/core/progress.h"
 #include "shared/core/resource_usage.h"
 
 namespace longmap::cli {
@@ -53,7 +55,11 @@ int RunBuild(int argc, char** argv) {
     maps.push_back(std::move(map).value());
   }
   map::Map built;
-  auto report = build_pipeline::RunBuildPipeline(std::move(maps), options, &built);
+  // Every step reports on stderr: a bar on a terminal, a line every 2 s otherwise.
+  const build_pipeline::StepProgressFactory progress = [](const core::ProgressOptions& o) {
+    return std::make_unique<core::ProgressReporter>(o);
+  };
+  auto report = build_pipeline::RunBuildPipeline(std::move(maps), options, &built, progress);
   if (!report.ok()) return Fail("build", report.status().ToString());
   if (const core::Status saved = SaveMapWithProgress(built, out); !saved.ok()) return Fail("build", saved.ToString());
 

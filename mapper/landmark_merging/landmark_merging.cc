@@ -41,7 +41,8 @@ core::Status LandmarkMergingOptions::Validate() const {
 
 core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
                                                      std::span<const loop_closure::LandmarkMatch> matches,
-                                                     const LandmarkMergingOptions& options) {
+                                                     const LandmarkMergingOptions& options,
+                                                     core::ProgressReporter* progress) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
   LandmarkMergingReport report;
   report.matches = static_cast<int64_t>(matches.size());
@@ -83,6 +84,7 @@ core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
 
   // 3-4: merge each group into its best-observed landmark.
   for (const auto& [root, members] : groups) {
+    if (progress != nullptr) progress->Add();
     if (members.size() < 2) continue;
     map::LandmarkId kept = ids[members.front()];
     for (size_t m : members) {

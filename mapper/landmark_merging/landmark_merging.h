@@ -22,6 +22,7 @@
 
 #include "mapper/landmark_quality/landmark_quality.h"
 #include "mapper/loop_closure/loop_detection.h"
+#include "shared/core/progress.h"
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
@@ -45,9 +46,10 @@ struct LandmarkMergingReport {
   int64_t across_missions = 0;     // absorbed landmarks of another mission than the kept one
 };
 
-// Merges in place. Fails (map unchanged) on invalid options.
-core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
-                                                     std::span<const loop_closure::LandmarkMatch> matches,
-                                                     const LandmarkMergingOptions& options);
+// Merges in place. Fails (map unchanged) on invalid options. `progress` (optional) counts the
+// groups of matched landmarks, merged or left alone.
+core::Expected<LandmarkMergingReport> MergeLandmarks(
+    map::Map* map, std::span<const loop_closure::LandmarkMatch> matches,
+    const LandmarkMergingOptions& options, core::ProgressReporter* progress = nullptr);
 
 }  // namespace longmap::landmark_merging

@@ -54,7 +54,8 @@ map::LandmarkQuality EvaluateLandmarkQuality(const map::Map& map, const map::Lan
 
 core::Expected<LandmarkQualityResult> UpdateLandmarkQuality(map::Map* map,
                                                             const LandmarkQualityOptions& options,
-                                                            bool remove_bad) {
+                                                            bool remove_bad,
+                                                            core::ProgressReporter* progress) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
   LandmarkQualityResult result;
   std::vector<map::LandmarkId> bad;
@@ -67,6 +68,7 @@ core::Expected<LandmarkQualityResult> UpdateLandmarkQuality(map::Map* map,
       bad.push_back(id);
     }
     map->MutableLandmark(id).quality = quality;
+    if (progress != nullptr) progress->Add();
   }
   if (remove_bad) {
     for (const map::LandmarkId& id : bad) LONGMAP_RETURN_IF_ERROR(map->RemoveLandmark(id));

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 
+#include "shared/core/progress.h"
 #include "shared/core/status.h"
 #include "shared/map/map.h"
 
@@ -37,9 +38,9 @@ struct LandmarkQualityResult {
 };
 
 // Sets the quality of every landmark; with `remove_bad`, deletes the bad ones (and their
-// observations) instead.
-core::Expected<LandmarkQualityResult> UpdateLandmarkQuality(map::Map* map,
-                                                            const LandmarkQualityOptions& options,
-                                                            bool remove_bad = false);
+// observations) instead. `progress` (optional) counts landmarks evaluated.
+core::Expected<LandmarkQualityResult> UpdateLandmarkQuality(
+    map::Map* map, const LandmarkQualityOptions& options, bool remove_bad = false,
+    core::ProgressReporter* progress = nullptr);
 
 }  // namespace longmap::landmark_quality

@@ -1,12 +1,17 @@
+#include <cstdio>
 #include <fstream>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "mapper/build_pipeline/build_pipeline.h"
-#include "mapper/synthetic/synthetic_sessions.h"
 #include "mapper/join/join.h"
+#include "mapper/synthetic/synthetic_sessions.h"
+#include "mapper/synthetic/synthetic_vi_map.h"
+#include "shared/core/time.h"
 #include "shared/map/consistency.h"
 
 namespace longmap::build_pipeline {
@@ -133,6 +138,138 @@ TEST(BuildPipelineTest, ReducesTheVertexAteOfDriftingSessions) {
   EXPECT_LT(*report->ate_rmse_m, 0.5 * *drift_only.ate_rmse_m);
   EXPECT_EQ(report->vertices, static_cast<int64_t>(built.num_vertices()));
   EXPECT_TRUE(map::CheckConsistency(built).ok()) << map::CheckConsistency(built).ToString();
+}
+
+// A StepProgressFactory whose reporters print every update (no interval, not a terminal, a clock
+// that stands still) into a stream of their own, so a test reads what each step reported.
+class RecordingProgress {
+ public:
+  StepProgressFactory Factory() {
+    return [this](const core::ProgressOptions& options) {
+      core::ProgressOptions every = options;
+      every.line_interval_s = 0.0;
+      reporters_.push_back({options.label, options.total, std::make_unique<std::ostringstream>()});
+      return std::make_unique<core::ProgressReporter>(every, reporters_.back().out.get(),
+                                                      /*terminal=*/false, &clock_);
+    };
+  }
+
+  struct Reported {
+    bool made = false;
+    int64_t total = 0;
+    int updates = 0;     // lines printed before the final one
+    int64_t done = -1;   // the count of the final line, "<label>: <done> in ..."
+  };
+  // The reporter labelled `label` (the first one: a step that runs twice has two).
+  Reported Of(const std::string& label) const {
+    Reported r;
+    for (const Reporter& reporter : reporters_) {
+      if (reporter.label != label) continue;
+      r.made = true;
+      r.total = reporter.total;
+      std::istringstream lines(reporter.out->str());
+      std::string line, last;
+      while (std::getline(lines, line)) {
+        if (!last.empty()) ++r.updates;
+        last = line;
+      }
+      long long done = -1;
+      if (last.rfind(label + ": ", 0) == 0) {
+        std::sscanf(last.c_str() + label.size() + 2, "%lld in", &done);
+      }
+      r.done = done;
+      return r;
+    }
+    return r;
+  }
+
+ private:
+  struct Reporter {
+    std::string label;
+    int64_t total;
+    std::unique_ptr<std::ostringstream> out;
+  };
+  core::ManualClock clock_{0};
+  std::vector<Reporter> reporters_;
+};
+
+TEST(BuildPipelineTest, EveryStepReportsProgress) {
+  std::vector<synthetic::SyntheticSessions> truth;
+  std::vector<map::Map> maps = SessionMaps(&truth);
+  BuildPipelineOptions options;
+  // merge_landmarks twice: after relax it merges relax's matches, then it detects its own.
+  options.steps = {BuildStep::kKeyframe,       BuildStep::kFilterLandmarks,
+                   BuildStep::kAlign,          BuildStep::kRelax,
+                   BuildStep::kMergeLandmarks, BuildStep::kMergeLandmarks,
+                   BuildStep::kRetriangulate,  BuildStep::kSummarize};
+  options.summarize.keep = 800;
+  options.summarize.min_per_keyframe = 10;
+  options.id_seed = 5;
+  RecordingProgress recording;
+  map::Map built;
+  const auto report = RunBuildPipeline(std::move(maps), options, &built, recording.Factory());
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+
+  for (const char* label :
+       {"join: maps", "keyframe: vertices merged", "filter_landmarks: landmarks",
+        "align: frames localized", "relax: frames queried", "merge_landmarks: landmark groups",
+        "merge_landmarks: frames queried", "retriangulate: landmarks",
+        "summarize: landmarks removed"}) {
+    const RecordingProgress::Reported r = recording.Of(label);
+    ASSERT_TRUE(r.made) << label;
+    EXPECT_GT(r.done, 0) << label;
+    EXPECT_GT(r.updates, 0) << label;  // it reported while running, not only at its end
+  }
+  EXPECT_EQ(recording.Of("join: maps").done, 3);
+  // Steps that visit every landmark count them all.
+  for (const char* label : {"filter_landmarks: landmarks", "retriangulate: landmarks"}) {
+    EXPECT_EQ(recording.Of(label).done, recording.Of(label).total) << label;
+  }
+  // Summarize counts what it removes: the landmarks before it less those it kept.
+  long kept = 0, before = 0;
+  ASSERT_EQ(std::sscanf(report->steps.back().summary.c_str(), "%ld of %ld landmarks kept", &kept,
+                        &before),
+            2)
+      << report->steps.back().summary;
+  EXPECT_EQ(kept, 800);
+  EXPECT_EQ(recording.Of("summarize: landmarks removed").done, before - kept);
+}
+
+TEST(BuildPipelineTest, OptimizeReportsEveryIteration) {
+  synthetic::SyntheticViMapOptions map_options;
+  map_options.keyframes = 60;
+  map_options.landmarks = 1500;
+  map_options.observations = 120 * map_options.keyframes;
+  map_options.position_noise_m = 0.1;
+  map_options.rotation_noise_rad = 0.02;
+  map_options.seed = 7;
+  map::IdGenerator ids(1);
+  auto synthetic = synthetic::BuildSyntheticViMap(map_options, &ids);
+  ASSERT_TRUE(synthetic.ok()) << synthetic.status().ToString();
+  std::vector<map::Map> maps;
+  maps.push_back(std::move(synthetic->map));
+  BuildPipelineOptions options;
+  options.steps = {BuildStep::kOptimize};
+  options.optimize.max_iterations = 6;
+  options.optimize.iterations_per_round = 3;
+  options.optimize.num_threads = 2;
+  RecordingProgress recording;
+  map::Map built;
+  const auto report = RunBuildPipeline(std::move(maps), options, &built, recording.Factory());
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+
+  const RecordingProgress::Reported r = recording.Of("optimize: iterations");
+  ASSERT_TRUE(r.made);
+  EXPECT_EQ(r.total, 6);
+  EXPECT_GT(r.updates, 0);
+  // The reporter ends at the report's iteration count: every LM iteration of every round.
+  int missions = 0, iterations = 0;
+  ASSERT_EQ(std::sscanf(report->steps.back().summary.c_str(), "%d missions, %d iterations",
+                        &missions, &iterations),
+            2)
+      << report->steps.back().summary;
+  EXPECT_GT(iterations, 0);
+  EXPECT_EQ(r.done, iterations);
 }
 
 TEST(BuildPipelineTest, AFailingStepIsNamed) {
