@@ -1,5 +1,6 @@
 # Libraries shared by longmapd and the longmap toolkit, in dependency order (DESIGN.md):
-# core <- sensors <- io, sim, features <- vio, map <- loc <- eval.
+# core <- sensors <- io, sim, features <- vio, map <- loc <- eval; shared/sim's second library,
+# longmap_sim_loc (synthetic localization maps), sits above loc.
 add_subdirectory(core)
 add_subdirectory(sensors)
 add_subdirectory(io)
