@@ -1,5 +1,6 @@
-# The offline toolkit's algorithms as library longmap_mapper; cli/ is the `longmap` command, a
-# dispatcher plus one file per subcommand.
+# The offline toolkit's algorithms as library longmap_mapper, one folder per step of the chain and
+# one namespace per folder (solve/: the Ceres plumbing the solving steps share); cli/ is the
+# `longmap` command, a dispatcher plus one file per subcommand.
 longmap_add_library(mapper
   SOURCES
     alignment/mission_alignment.cc
@@ -8,14 +9,13 @@ longmap_add_library(mapper
     bal/bal_solver.cc
     build_pipeline/build_pipeline.cc
     build_pipeline/pipeline_options.cc
-    ceres_solve.cc
     ingest/ingest.cc
     ingest/ingest_landmarks.cc
     ingest/ingest_options.cc
-    join.cc
-    keyframing.cc
+    join/join.cc
+    keyframing/keyframing.cc
     landmark_merging/landmark_merging.cc
-    landmark_quality.cc
+    landmark_quality/landmark_quality.cc
     loop_closure/loop_detection.cc
     loop_closure/place_database.cc
     loop_closure/relaxation.cc
@@ -29,10 +29,10 @@ longmap_add_library(mapper
     posegraph/optimizer.cc
     posegraph/pose_graph.cc
     posegraph/residuals.cc
-    posegraph/synthetic_pose_graph.cc
+    solve/ceres_solve.cc
     summarization/coverage_selection.cc
     summarization/landmark_summarization.cc
-    triangulation.cc
+    triangulation/triangulation.cc
   DEPS longmap::core longmap::sensors longmap::map longmap::vio longmap::features longmap::io
        longmap::eval longmap::loc Ceres::ceres)
 # Landmark summarization (summarization/) solves its ILP with CBC (coinor-libcbc-dev).
@@ -40,11 +40,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LONGMAP_CBC REQUIRED IMPORTED_TARGET cbc osi-clp)
 target_link_libraries(longmap_mapper PRIVATE PkgConfig::LONGMAP_CBC)
 
-# The synthetic VI map of the optimizer's tests and `longmap bench-ba` (not part of longmap_mapper).
-add_library(longmap_synthetic_vi_map optimization/synthetic_vi_map.cc)
-target_link_libraries(longmap_synthetic_vi_map PUBLIC longmap::mapper)
-# Multi-session synthetic maps of the alignment / loop-closure / pipeline tests (not in longmap_mapper).
-add_library(longmap_synthetic_sessions build_pipeline/synthetic_sessions.cc)
-target_link_libraries(longmap_synthetic_sessions PUBLIC longmap::mapper)
+# Synthetic data with known truth in the mapper's types (synthetic/): pose graphs, VI maps and
+# multi-session maps, for the tests and the benchmark commands (`posegraph --synthetic`,
+# `bench-ba`). Not part of longmap_mapper, and longmapd links none of it
+# (tests/unit/daemon: daemon_links_no_synthetic_data).
+longmap_add_library(mapper_synthetic
+  SOURCES synthetic/synthetic_pose_graph.cc synthetic/synthetic_vi_map.cc
+          synthetic/synthetic_sessions.cc
+  DEPS longmap::mapper)
 
 add_subdirectory(cli)

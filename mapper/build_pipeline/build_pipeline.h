@@ -15,51 +15,67 @@
 // merge_landmarks runs its own detection).
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "mapper/alignment/mission_alignment.h"
-#include "mapper/keyframing.h"
+#include "mapper/keyframing/keyframing.h"
 #include "mapper/landmark_merging/landmark_merging.h"
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "mapper/loop_closure/relaxation.h"
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "mapper/summarization/landmark_summarization.h"
-#include "mapper/triangulation.h"
+#include "mapper/triangulation/triangulation.h"
+#include "shared/core/progress.h"
 #include "shared/core/status.h"
 #include "shared/core/yaml_options.h"
 #include "shared/map/map.h"
 
 namespace longmap::build_pipeline {
 
-// Step names as the yaml spells them.
-inline constexpr const char* kStepNames[] = {"keyframe",        "filter_landmarks", "align",
-                                             "relax",           "merge_landmarks",  "retriangulate",
-                                             "optimize",        "summarize"};
+enum class BuildStep {
+  kKeyframe,
+  kFilterLandmarks,
+  kAlign,
+  kRelax,
+  kMergeLandmarks,
+  kRetriangulate,
+  kOptimize,
+  kSummarize
+};
+// The step's name as the yaml and the report spell it: "keyframe", "filter_landmarks", ...
+const char* BuildStepName(BuildStep step);
+// The step named so; else InvalidArgument "expected keyframe, filter_landmarks, align, relax,
+// merge_landmarks, retriangulate, optimize or summarize, got '<name>'".
+core::Expected<BuildStep> BuildStepFromName(const std::string& name);
 
 struct BuildPipelineOptions {
-  std::vector<std::string> steps = {"keyframe",        "filter_landmarks", "align",
-                                    "relax",           "merge_landmarks",  "retriangulate",
-                                    "optimize",        "filter_landmarks", "summarize"};
+  std::vector<BuildStep> steps = {BuildStep::kKeyframe,       BuildStep::kFilterLandmarks,
+                                  BuildStep::kAlign,          BuildStep::kRelax,
+                                  BuildStep::kMergeLandmarks, BuildStep::kRetriangulate,
+                                  BuildStep::kOptimize,       BuildStep::kFilterLandmarks,
+                                  BuildStep::kSummarize};
   std::string projection_file;  // descriptor projection; empty: learned from the map's tracks
   uint64_t id_seed = 0;         // ids of new edges; 0: from entropy
   // maplab's rules alone (kf_min_landmark_observations 0): the landmark-support rule keeps about
   // three times their vertices on a 20 Hz ingested session (371 against 113 of 1183, keyframing.h),
   // and the full-batch solve's time per iteration grows with them.
-  mapper::KeyframingOptions keyframe = [] {
-    mapper::KeyframingOptions o;
+  keyframing::KeyframingOptions keyframe = [] {
+    keyframing::KeyframingOptions o;
     o.kf_min_landmark_observations = 0;
     return o;
   }();
-  mapper::LandmarkQualityOptions filter_landmarks;
+  landmark_quality::LandmarkQualityOptions filter_landmarks;
   bool remove_bad_landmarks = false;  // filter_landmarks deletes bad landmarks instead of marking
   alignment::MissionAlignmentOptions align;
   loop_closure::RelaxationOptions relax;
   landmark_merging::LandmarkMergingOptions merge_landmarks;
-  mapper::TriangulationOptions retriangulate;
-  mapper::VisualInertialOptions optimize;
-  mapper::SummarizationOptions summarize;  // keep = 0: the step is skipped
+  triangulation::TriangulationOptions retriangulate;
+  optimization::VisualInertialOptions optimize;
+  summarization::SummarizationOptions summarize;  // keep = 0: the step is skipped
 
   core::Status Validate() const;
 };
@@ -93,11 +109,19 @@ struct BuildReport {
   int64_t ate_vertices = 0;
 };
 
+// Makes the progress reporter of one part of a step. `options` holds its label, "<step>: <what is
+// counted>" ("join: maps", "optimize: iterations", ...), and its total when known; the pipeline
+// hands the reporter to the step and destroys it (so finishes it) when that part ends.
+using StepProgressFactory =
+    std::function<std::unique_ptr<core::ProgressReporter>(const core::ProgressOptions& options)>;
+
 // Joins `maps` (in order) and runs the steps on the result, which is returned in *out. Fails on
 // invalid options, an id collision in the join, or a step that fails (the message names the
-// step); a mission that cannot be aligned is reported, not an error.
-core::Expected<BuildReport> RunBuildPipeline(std::vector<map::Map> maps, const BuildPipelineOptions& options,
-                                             map::Map* out);
+// step); a mission that cannot be aligned is reported, not an error. With `progress`, every step
+// (the join included) reports through a reporter of its own; without, the run is silent.
+core::Expected<BuildReport> RunBuildPipeline(std::vector<map::Map> maps,
+                                             const BuildPipelineOptions& options, map::Map* out,
+                                             const StepProgressFactory& progress = nullptr);
 
 // The ATE fields of BuildReport for `map` (evaluation only: reads the ground truth).
 void EvaluateVertexAte(const map::Map& map, BuildReport* report);

@@ -1,9 +1,8 @@
 // BuildPipelineOptions: validation and the yaml form (config/mapper/pipeline.yaml documents
 // every key). One reader function per step's options, so the file's layout mirrors the structs.
 
-#include <algorithm>
-#include <iterator>
 #include <string>
+#include <vector>
 
 #include "mapper/build_pipeline/build_pipeline.h"
 #include "shared/core/text.h"
@@ -11,7 +10,7 @@
 namespace longmap::build_pipeline {
 namespace {
 
-void ReadKeyframing(core::YamlOptionsReader* r, mapper::KeyframingOptions* o) {
+void ReadKeyframing(core::YamlOptionsReader* r, keyframing::KeyframingOptions* o) {
   r->Read("kf_distance_m", &o->kf_distance_m);
   r->Read("kf_rotation_deg", &o->kf_rotation_deg);
   r->Read("kf_every_nth", &o->kf_every_nth);
@@ -20,7 +19,7 @@ void ReadKeyframing(core::YamlOptionsReader* r, mapper::KeyframingOptions* o) {
   r->Read("kf_min_landmark_observations", &o->kf_min_landmark_observations);
 }
 
-void ReadQuality(core::YamlOptionsReader* r, mapper::LandmarkQualityOptions* o) {
+void ReadQuality(core::YamlOptionsReader* r, landmark_quality::LandmarkQualityOptions* o) {
   r->Read("min_observers", &o->min_observers);
   r->Read("min_observation_angle_deg", &o->min_observation_angle_deg);
   r->Read("min_distance_m", &o->min_distance_m);
@@ -83,29 +82,42 @@ void ReadRelaxation(core::YamlOptionsReader* r, loop_closure::RelaxationOptions*
   r->Read("keep_loop_closure_edges", &o->keep_loop_closure_edges);
 }
 
-void ReadOptimization(core::YamlOptionsReader* r, mapper::VisualInertialOptions* o) {
+void ReadOptimization(core::YamlOptionsReader* r, optimization::VisualInertialOptions* o) {
   r->Read("max_iterations", &o->max_iterations);
   r->Read("iterations_per_round", &o->iterations_per_round);
   r->Read("max_reprojection_error_px", &o->max_reprojection_error_px);
-  r->Read("loss", &o->loss);
+  std::string loss = optimization::RobustLossName(o->loss);
+  r->Read("loss", &loss);
+  if (const auto parsed = optimization::RobustLossFromName(loss); parsed.ok()) {
+    o->loss = *parsed;
+  } else {
+    r->Fail("loss", parsed.status().message());
+  }
   r->Read("loss_scale", &o->loss_scale);
   r->Read("optimize_base_frames", &o->optimize_base_frames);
-  r->Read("linear_solver", &o->linear_solver);
+  std::string linear_solver = optimization::LinearSolverName(o->linear_solver);
+  r->Read("linear_solver", &linear_solver);
+  if (const auto parsed = optimization::LinearSolverFromName(linear_solver); parsed.ok()) {
+    o->linear_solver = *parsed;
+  } else {
+    r->Fail("linear_solver", parsed.status().message());
+  }
   r->Read("num_threads", &o->num_threads);
 }
 
-void ReadTriangulation(core::YamlOptionsReader* r, mapper::TriangulationOptions* o) {
+void ReadTriangulation(core::YamlOptionsReader* r, triangulation::TriangulationOptions* o) {
   r->Read("min_observations", &o->min_observations);
   r->Read("max_iterations", &o->max_iterations);
   r->Read("min_ray_angle_deg", &o->min_ray_angle_deg);
 }
 
-void ReadSummarization(core::YamlOptionsReader* r, mapper::SummarizationOptions* o) {
+void ReadSummarization(core::YamlOptionsReader* r, summarization::SummarizationOptions* o) {
   r->Read("keep", &o->keep);
   r->Read("min_per_keyframe", &o->min_per_keyframe);
-  std::string score = mapper::SummarizationScoreName(o->score);
+  std::string score = summarization::SummarizationScoreName(o->score);
   r->Read("score", &score);
-  const core::Expected<mapper::SummarizationScore> parsed = mapper::SummarizationScoreFromName(score);
+  const core::Expected<summarization::SummarizationScore> parsed =
+      summarization::SummarizationScoreFromName(score);
   if (parsed.ok()) {
     o->score = *parsed;
   } else {
@@ -118,15 +130,43 @@ void ReadSummarization(core::YamlOptionsReader* r, mapper::SummarizationOptions*
 
 }  // namespace
 
-core::Status BuildPipelineOptions::Validate() const {
-  for (const std::string& step : steps) {
-    if (std::find_if(std::begin(kStepNames), std::end(kStepNames),
-                     [&](const char* name) { return step == name; }) == std::end(kStepNames)) {
-      return core::InvalidArgument("pipeline: unknown step '" + step +
-                                   "' (expected keyframe, filter_landmarks, align, relax, merge_landmarks, "
-                                   "retriangulate, optimize or summarize)");
-    }
+constexpr BuildStep kAllSteps[] = {BuildStep::kKeyframe,       BuildStep::kFilterLandmarks,
+                                   BuildStep::kAlign,          BuildStep::kRelax,
+                                   BuildStep::kMergeLandmarks, BuildStep::kRetriangulate,
+                                   BuildStep::kOptimize,       BuildStep::kSummarize};
+
+const char* BuildStepName(BuildStep step) {
+  switch (step) {
+    case BuildStep::kKeyframe:
+      return "keyframe";
+    case BuildStep::kFilterLandmarks:
+      return "filter_landmarks";
+    case BuildStep::kAlign:
+      return "align";
+    case BuildStep::kRelax:
+      return "relax";
+    case BuildStep::kMergeLandmarks:
+      return "merge_landmarks";
+    case BuildStep::kRetriangulate:
+      return "retriangulate";
+    case BuildStep::kOptimize:
+      return "optimize";
+    case BuildStep::kSummarize:
+      return "summarize";
   }
+  return "unknown";
+}
+
+core::Expected<BuildStep> BuildStepFromName(const std::string& name) {
+  for (BuildStep step : kAllSteps) {
+    if (name == BuildStepName(step)) return step;
+  }
+  return core::InvalidArgument(
+      "expected keyframe, filter_landmarks, align, relax, merge_landmarks, retriangulate, "
+      "optimize or summarize, got '" + name + "'");
+}
+
+core::Status BuildPipelineOptions::Validate() const {
   LONGMAP_RETURN_IF_ERROR(keyframe.Validate().WithContext("pipeline: keyframe"));
   LONGMAP_RETURN_IF_ERROR(filter_landmarks.Validate().WithContext("pipeline: filter_landmarks"));
   LONGMAP_RETURN_IF_ERROR(align.Validate().WithContext("pipeline: align"));
@@ -139,7 +179,20 @@ core::Status BuildPipelineOptions::Validate() const {
 }
 
 void ReadBuildPipelineOptions(core::YamlOptionsReader* reader, BuildPipelineOptions* options) {
-  reader->Read("steps", &options->steps);
+  if (reader->Has("steps")) {
+    std::vector<std::string> names;
+    reader->Read("steps", &names);
+    std::vector<BuildStep> steps;
+    for (const std::string& name : names) {
+      const core::Expected<BuildStep> step = BuildStepFromName(name);
+      if (!step.ok()) {
+        reader->Fail("steps", step.status().message());
+        break;
+      }
+      steps.push_back(*step);
+    }
+    options->steps = std::move(steps);
+  }
   reader->Read("projection_file", &options->projection_file);
   int64_t id_seed = static_cast<int64_t>(options->id_seed);
   reader->Read("id_seed", &id_seed);

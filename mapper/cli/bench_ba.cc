@@ -1,6 +1,6 @@
 // longmap bench-ba --synthetic: the full-batch VI problem at the paper's scale (Dymczyk et al.:
 // 21k keyframes, 435k landmarks, 7.3M observations; 512.3 s per iteration, 12.9 GB), built in
-// memory by mapper/optimization/synthetic_vi_map.h, perturbed, then optimized. A benchmark: it
+// memory by mapper/synthetic/synthetic_vi_map.h, perturbed, then optimized. A benchmark: it
 // prints JSON and is never run by ctest.
 //
 // The linear solver was chosen with it (VisualInertialOptions::linear_solver has the numbers).
@@ -17,7 +17,7 @@
 #include "mapper/cli/command.h"
 #include "mapper/cli/command_line.h"
 #include "mapper/cli/map_io.h"
-#include "mapper/optimization/synthetic_vi_map.h"
+#include "mapper/synthetic/synthetic_vi_map.h"
 #include "mapper/optimization/visual_inertial_optimizer.h"
 #include "mapper/summarization/landmark_summarization.h"
 #include "shared/core/resource_usage.h"
@@ -49,7 +49,7 @@ int RunBenchBa(int argc, char** argv) {
       "--summarize-keep N also times `summarize` on it.",
       "longmap bench-ba"};
   bool synthetic = false, json = false;
-  mapper::SyntheticViMapOptions map_options;
+  synthetic::SyntheticViMapOptions map_options;
   map_options.num_missions = 4;
   map_options.keyframes = 21000;
   map_options.landmarks = 435000;
@@ -61,7 +61,7 @@ int RunBenchBa(int argc, char** argv) {
   map_options.velocity_noise_mps = 0.05;
   map_options.landmark_noise_m = 0.05;
   map_options.keep_truth = false;
-  mapper::VisualInertialOptions options;
+  optimization::VisualInertialOptions options;
   options.max_iterations = 2;
   std::string save;
   app.add_flag("--synthetic", synthetic, "benchmark on a synthetic map (the only mode)")
@@ -78,7 +78,8 @@ int RunBenchBa(int argc, char** argv) {
   app.add_option("--seed", map_options.seed, "random seed")->capture_default_str();
   app.add_option("--iterations", options.max_iterations, "Levenberg-Marquardt iterations (0: none)")
       ->capture_default_str();
-  app.add_option("--linear-solver", options.linear_solver, "auto, sparse_schur or iterative_schur")
+  std::string linear_solver = optimization::LinearSolverName(options.linear_solver);
+  app.add_option("--linear-solver", linear_solver, "auto, sparse_schur or iterative_schur")
       ->capture_default_str();
   app.add_option("--threads", options.num_threads, "Ceres threads; 0: all hardware threads")
       ->capture_default_str();
@@ -89,6 +90,12 @@ int RunBenchBa(int argc, char** argv) {
   app.add_option("--save", save, "write the synthetic map (before optimization) to this file");
   AddJsonFlag(&app, &json);
   if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
+  const core::Expected<optimization::LinearSolver> parsed_solver =
+      optimization::LinearSolverFromName(linear_solver);
+  if (!parsed_solver.ok()) {
+    return Fail("bench-ba", "bench-ba option linear_solver: " + parsed_solver.status().message());
+  }
+  options.linear_solver = *parsed_solver;
   const bool optimize = options.max_iterations > 0;
   options.iterations_per_round = std::max(1, options.max_iterations);  // one round: no rejection
   if (optimize) {
@@ -97,8 +104,8 @@ int RunBenchBa(int argc, char** argv) {
   }
   const core::TimeNs start_ns = core::MonotonicClock::Instance().NowNs();
   map::IdGenerator ids(map_options.seed);
-  core::Expected<mapper::SyntheticViMap> synthetic_map =
-      mapper::BuildSyntheticViMap(map_options, &ids);
+  core::Expected<synthetic::SyntheticViMap> synthetic_map =
+      synthetic::BuildSyntheticViMap(map_options, &ids);
   if (!synthetic_map.ok()) return Fail("bench-ba", synthetic_map.status().ToString());
   map::Map& map = synthetic_map->map;
   const double generate_seconds = SecondsSince(start_ns);
@@ -120,10 +127,10 @@ int RunBenchBa(int argc, char** argv) {
                            {"observations_per_keyframe", static_cast<double>(stats.observations) /
                                                              static_cast<double>(stats.vertices)},
                            {"generate_seconds", generate_seconds},
-                           {"linear_solver", options.linear_solver},
+                           {"linear_solver", optimization::LinearSolverName(options.linear_solver)},
                            {"threads", options.num_threads}};
   if (optimize) {
-    const auto report = mapper::OptimizeVisualInertial(&map, options);
+    const auto report = optimization::OptimizeVisualInertial(&map, options);
     if (!report.ok()) return Fail("bench-ba", report.status().ToString());
     const double s_per_iteration =
         report->iterations > 0 ? report->minimizer_seconds / report->iterations : 0.0;
@@ -139,7 +146,7 @@ int RunBenchBa(int argc, char** argv) {
                    {"final_cost", report->final_cost},
                    {"termination", report->termination},
                    {"history", nlohmann::json::array()}});
-    for (const mapper::IterationRecord& r : report->history) {
+    for (const optimization::IterationRecord& r : report->history) {
       result["history"].push_back({{"iteration", r.iteration},
                                    {"cost", r.cost},
                                    {"iteration_time_s", r.iteration_time_s},
@@ -152,10 +159,10 @@ int RunBenchBa(int argc, char** argv) {
         report->initial_cost, report->final_cost);
   }
   if (summarize_keep > 0) {
-    mapper::SummarizationOptions summarize;
+    summarization::SummarizationOptions summarize;
     summarize.keep = summarize_keep;
     const double cpu_before_s = CpuSeconds();
-    const auto report = mapper::SummarizeLandmarks(&map, summarize);
+    const auto report = summarization::SummarizeLandmarks(&map, summarize);
     result["summarize_cpu_seconds"] = CpuSeconds() - cpu_before_s;
     if (!report.ok()) return Fail("bench-ba", report.status().ToString());
     result.update({{"summarize_keep", summarize_keep},

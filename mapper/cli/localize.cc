@@ -33,9 +33,9 @@
 #include "shared/io/calibration.h"
 #include "shared/loc/frame_localizer.h"
 #include "shared/loc/frame_localizer_options_io.h"
-#include "shared/loc/localization_benchmark.h"
 #include "shared/loc/localization_map.h"
 #include "shared/loc/localization_map_handle.h"
+#include "shared/loc/thread_cpu_clock.h"
 
 namespace longmap::cli {
 namespace {

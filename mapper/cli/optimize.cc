@@ -17,9 +17,9 @@ namespace longmap::cli {
 
 // {"round", "iteration", "cost", "cost_change", "gradient_max_norm", "step_successful",
 //  "linear_solver_iterations", "iteration_time_s", "cumulative_time_s"} per Ceres iteration.
-nlohmann::json IterationHistoryJson(const std::vector<mapper::IterationRecord>& history) {
+nlohmann::json IterationHistoryJson(const std::vector<optimization::IterationRecord>& history) {
   nlohmann::json out = nlohmann::json::array();
-  for (const mapper::IterationRecord& r : history) {
+  for (const optimization::IterationRecord& r : history) {
     out.push_back({{"round", r.round},
                    {"iteration", r.iteration},
                    {"cost", r.cost},
@@ -45,7 +45,7 @@ int RunOptimize(int argc, char** argv) {
       "longmap optimize"};
   std::string path, out;
   bool json = false;
-  mapper::VisualInertialOptions options;
+  optimization::VisualInertialOptions options;
   app.add_option("map", path, "input map file")->required();
   app.add_option("-o,--output", out, "output map file")->required();
   app.add_option("--iterations", options.max_iterations, "Levenberg-Marquardt iterations in total")
@@ -56,18 +56,31 @@ int RunOptimize(int argc, char** argv) {
   app.add_option("--max-reprojection-error-px", options.max_reprojection_error_px,
                  "observations reprojecting worse than this after a round are unlinked, px")
       ->capture_default_str();
-  app.add_option("--loss", options.loss, "robust loss: cauchy, huber or none")
-      ->capture_default_str();
+  std::string loss = optimization::RobustLossName(options.loss);
+  app.add_option("--loss", loss, "robust loss: cauchy, huber or none")->capture_default_str();
   app.add_option("--loss-scale", options.loss_scale, "robust loss scale, in keypoint sigmas")
       ->capture_default_str();
   app.add_flag("--optimize-base-frames", options.optimize_base_frames,
                "optimize T_G_M of missions other than each component's anchor");
-  app.add_option("--linear-solver", options.linear_solver, "auto, sparse_schur or iterative_schur")
+  std::string linear_solver = optimization::LinearSolverName(options.linear_solver);
+  app.add_option("--linear-solver", linear_solver, "auto, sparse_schur or iterative_schur")
       ->capture_default_str();
   app.add_option("--threads", options.num_threads, "Ceres threads; 0: all hardware threads")
       ->capture_default_str();
   AddJsonFlag(&app, &json);
   if (const std::optional<int> exit_code = ParseCommandLine(&app, argc, argv)) return *exit_code;
+  const core::Expected<optimization::RobustLoss> parsed_loss =
+      optimization::RobustLossFromName(loss);
+  if (!parsed_loss.ok()) {
+    return Fail("optimize", "optimize option loss: " + parsed_loss.status().message());
+  }
+  options.loss = *parsed_loss;
+  const core::Expected<optimization::LinearSolver> parsed_solver =
+      optimization::LinearSolverFromName(linear_solver);
+  if (!parsed_solver.ok()) {
+    return Fail("optimize", "optimize option linear_solver: " + parsed_solver.status().message());
+  }
+  options.linear_solver = *parsed_solver;
   if (const core::Status valid = options.Validate(); !valid.ok())
     return Fail("optimize", valid.ToString());
   core::Expected<map::Map> map = LoadMapWithProgress(path);
@@ -76,7 +89,7 @@ int RunOptimize(int argc, char** argv) {
   progress_options.label = "iterations";
   progress_options.total = options.max_iterations;
   core::ProgressReporter progress(progress_options);
-  const auto report = mapper::OptimizeVisualInertial(&*map, options, &progress);
+  const auto report = optimization::OptimizeVisualInertial(&*map, options, &progress);
   progress.Finish();
   if (!report.ok()) return Fail("optimize", path + ": " + report.status().ToString());
   if (const core::Status saved = SaveMapWithProgress(*map, out); !saved.ok()) {
@@ -85,7 +98,7 @@ int RunOptimize(int argc, char** argv) {
   std::printf(
       "round iteration          cost   cost_change    |gradient|  step      time_s  "
       "cumulative_s\n");
-  for (const mapper::IterationRecord& r : report->history) {
+  for (const optimization::IterationRecord& r : report->history) {
     std::printf("%5d %9d %13.6e %13.6e %13.6e  %-8s %7.3f %13.3f\n", r.round, r.iteration, r.cost,
                 r.cost_change, r.gradient_max_norm, r.step_successful ? "accepted" : "rejected",
                 r.iteration_time_s, r.cumulative_time_s);

@@ -6,7 +6,7 @@
 //
 // Per track:
 //   1. linear N-view triangulation of all its observations (TriangulateRays,
-//      mapper/triangulation.h);
+//      mapper/triangulation/triangulation.h);
 //   2. up to two rounds of: drop the observations whose reprojection error exceeds
 //      max_reprojection_error_px (or that see the point behind the camera), re-triangulate the
 //      rest. KLT drift and a wrong stereo match show up here; a track that loses more than half
@@ -14,13 +14,13 @@
 //   3. kept if min_observations observations from min_vertices distinct vertices remain.
 // Then all landmarks are refined together with RetriangulateLandmarks (Levenberg-Marquardt on the
 // reprojection errors) and the observations the refined point still cannot explain are dropped
-// once more; maplab's quality rules (mapper/landmark_quality.h) mark each landmark good or bad.
+// once more; maplab's quality rules (mapper/landmark_quality/landmark_quality.h) mark each landmark good or bad.
 
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
 
-#include "mapper/landmark_quality.h"
+#include "mapper/landmark_quality/landmark_quality.h"
 #include "shared/core/status.h"
 #include "shared/map/id.h"
 #include "shared/map/map.h"
@@ -34,7 +34,7 @@ struct TrackLandmarkOptions {
   double min_ray_angle_deg = 0.1;          // linear triangulation rejects less parallax (deg)
   double max_reprojection_error_px = 3.0;  // observations beyond this are dropped (px)
   int max_refinement_iterations = 10;      // Levenberg-Marquardt iterations per landmark
-  mapper::LandmarkQualityOptions quality;
+  landmark_quality::LandmarkQualityOptions quality;
 
   core::Status Validate() const;
 };

@@ -20,7 +20,8 @@ core::Status LandmarkMergingOptions::Validate() const {
 
 core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
                                                      std::span<const loop_closure::LandmarkMatch> matches,
-                                                     const LandmarkMergingOptions& options) {
+                                                     const LandmarkMergingOptions& options,
+                                                     core::ProgressReporter* progress) {
   LONGMAP_RETURN_IF_ERROR(options.Validate());
   LandmarkMergingReport report;
   report.matches = static_cast<int64_t>(matches.size());
@@ -62,6 +63,7 @@ core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
 
   // 3-4: merge each group into its best-observed landmark.
   for (const auto& [root, members] : groups) {
+    if (progress != nullptr) progress->Add();
     if (members.size() < 2) continue;
     map::LandmarkId kept = ids[members.front()];
     for (size_t m : members) {
@@ -96,7 +98,7 @@ core::Expected<LandmarkMergingReport> MergeLandmarks(map::Map* map,
     map::Landmark& merged = map->MutableLandmark(kept);
     merged.p_M = weighted_sum / weight;
     merged.covariance_M.reset();  // no longer the estimate it was computed for
-    merged.quality = mapper::EvaluateLandmarkQuality(*map, merged, options.quality);
+    merged.quality = landmark_quality::EvaluateLandmarkQuality(*map, merged, options.quality);
     ++report.groups;
   }
   return report;

@@ -10,7 +10,7 @@
 
 #include <ceres/ceres.h>
 
-#include "mapper/ceres_solve.h"
+#include "mapper/solve/ceres_solve.h"
 #include "mapper/optimization/gauge_manifold.h"
 #include "mapper/optimization/point_reprojection_factor.h"
 #include "shared/core/log.h"
@@ -20,7 +20,7 @@
 #include "shared/vio/imu_preintegration.h"
 #include "shared/vio/pose_manifold.h"
 
-namespace longmap::mapper {
+namespace longmap::optimization {
 namespace {
 
 constexpr double kMaxGaugePitchRad = 1.4;  // ~80 deg: the gauge manifold's Euler angles degrade
@@ -311,9 +311,16 @@ struct RoundProblem {
 RoundProblem BuildRound(const VisualInertialOptions& options, BatchState* state,
                         ceres::Manifold* pose_manifold, ceres::Manifold* gauge_manifold) {
   RoundProblem round;
-  if (options.loss == "cauchy")
-    round.loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
-  if (options.loss == "huber") round.loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  switch (options.loss) {
+    case RobustLoss::kCauchy:
+      round.loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+      break;
+    case RobustLoss::kHuber:
+      round.loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+      break;
+    case RobustLoss::kNone:
+      break;
+  }
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -395,14 +402,14 @@ ceres::Solver::Options SolverOptions(const VisualInertialOptions& options, int m
                               ? options.num_threads
                               : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   ceres::Solver::Options s =
-      LevenbergMarquardtOptions(max_iterations, options.function_tolerance, num_threads);
+      solve::LevenbergMarquardtOptions(max_iterations, options.function_tolerance, num_threads);
   s.gradient_tolerance = options.gradient_tolerance;
   s.parameter_tolerance = options.parameter_tolerance;
   s.initial_trust_region_radius = 1e5;  // maplab's
   s.max_trust_region_radius = 1e20;
   s.jacobi_scaling = true;
-  const bool iterative = options.linear_solver == "iterative_schur" ||
-                         (options.linear_solver == "auto" &&
+  const bool iterative = options.linear_solver == LinearSolver::kIterativeSchur ||
+                         (options.linear_solver == LinearSolver::kAuto &&
                           num_vertices >= static_cast<size_t>(kAutoSparseSchurMaxVertices));
   if (iterative) {
     s.linear_solver_type = ceres::ITERATIVE_SCHUR;
@@ -439,7 +446,8 @@ void RejectOutliers(const VisualInertialOptions& options, map::Map* map, BatchSt
     }
     if (!lost) continue;
     map::Landmark& landmark = map->MutableLandmark(l.id);
-    if (EvaluateLandmarkQuality(*map, landmark, options.quality) != map::LandmarkQuality::kGood) {
+    if (landmark_quality::EvaluateLandmarkQuality(*map, landmark, options.quality) !=
+        map::LandmarkQuality::kGood) {
       landmark.quality = map::LandmarkQuality::kBad;
       l.active = false;
       ++report->landmarks_marked_bad;
@@ -469,6 +477,46 @@ double SecondsSince(core::TimeNs start_ns) {
 
 }  // namespace
 
+const char* RobustLossName(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kCauchy:
+      return "cauchy";
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kNone:
+      return "none";
+  }
+  return "unknown";
+}
+
+core::Expected<RobustLoss> RobustLossFromName(const std::string& name) {
+  for (RobustLoss loss : {RobustLoss::kCauchy, RobustLoss::kHuber, RobustLoss::kNone}) {
+    if (name == RobustLossName(loss)) return loss;
+  }
+  return core::InvalidArgument("expected cauchy, huber or none, got '" + name + "'");
+}
+
+const char* LinearSolverName(LinearSolver solver) {
+  switch (solver) {
+    case LinearSolver::kAuto:
+      return "auto";
+    case LinearSolver::kSparseSchur:
+      return "sparse_schur";
+    case LinearSolver::kIterativeSchur:
+      return "iterative_schur";
+  }
+  return "unknown";
+}
+
+core::Expected<LinearSolver> LinearSolverFromName(const std::string& name) {
+  for (LinearSolver solver :
+       {LinearSolver::kAuto, LinearSolver::kSparseSchur, LinearSolver::kIterativeSchur}) {
+    if (name == LinearSolverName(solver)) return solver;
+  }
+  return core::InvalidArgument("expected auto, sparse_schur or iterative_schur, got '" + name +
+                               "'");
+}
+
 core::Status VisualInertialOptions::Validate() const {
   auto fail = [](const std::string& field, const std::string& what) {
     return core::InvalidArgument("optimize option " + field + ": " + what);
@@ -483,16 +531,8 @@ core::Status VisualInertialOptions::Validate() const {
     return fail("max_reprojection_error_px",
                 "expected > 0, got " + std::to_string(max_reprojection_error_px));
   }
-  if (loss != "cauchy" && loss != "huber" && loss != "none") {
-    return fail("loss", "expected cauchy, huber or none, got '" + loss + "'");
-  }
   if (!(loss_scale > 0.0))
     return fail("loss_scale", "expected > 0, got " + std::to_string(loss_scale));
-  if (linear_solver != "auto" && linear_solver != "sparse_schur" &&
-      linear_solver != "iterative_schur") {
-    return fail("linear_solver",
-                "expected auto, sparse_schur or iterative_schur, got '" + linear_solver + "'");
-  }
   if (num_threads < 0)
     return fail("num_threads", "expected >= 0, got " + std::to_string(num_threads));
   if (!(function_tolerance >= 0.0) || !(gradient_tolerance >= 0.0) ||
@@ -550,7 +590,7 @@ core::Expected<OptimizationReport> OptimizeVisualInertial(map::Map* map,
       return core::FailedPrecondition("round " + std::to_string(report.rounds) +
                                       ": Ceres failed: " + summary.message);
     }
-    const int done = StepsTaken(summary);
+    const int done = solve::StepsTaken(summary);
     report.iterations += done;
     if (report.rounds == 1) report.initial_cost = summary.initial_cost;
     report.final_cost = summary.final_cost;
@@ -575,4 +615,4 @@ core::Expected<OptimizationReport> OptimizeVisualInertial(map::Map* map,
   return report;
 }
 
-}  // namespace longmap::mapper
+}  // namespace longmap::optimization

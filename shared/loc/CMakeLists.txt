@@ -13,7 +13,6 @@ longmap_add_library(loc
     frame_localizer_options_io.cc
     inverted_multi_index.cc
     kmeans.cc
-    localization_benchmark.cc
     localization_database.cc
     localization_map.cc
     localization_map_handle.cc
@@ -21,7 +20,6 @@ longmap_add_library(loc
     localizer.cc
     p3p.cc
     pose_refinement.cc
-    synthetic_descriptors.cc
-    synthetic_map.cc
+    thread_cpu_clock.cc
   DEPS longmap::core longmap::sensors longmap::features longmap::map Eigen3::Eigen
        nlohmann_json::nlohmann_json)

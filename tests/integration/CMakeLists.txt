@@ -8,7 +8,7 @@ add_dependencies(map_cli_test longmap)
 longmap_add_test(sim_cli_test sim_cli_test.cc LIBS longmap::io nlohmann_json::nlohmann_json)
 add_dependencies(sim_cli_test longmap)
 longmap_add_test(record_replay_cli_test record_replay_cli_test.cc ../unit/drivers/replay_test_data.cc
-  LIBS longmap::drivers_record nlohmann_json::nlohmann_json)
+  LIBS longmap::drivers_v4l2 longmap::drivers_usb_imu longmap::io nlohmann_json::nlohmann_json)
 target_compile_definitions(record_replay_cli_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(record_replay_cli_test longmap)
 # longmapd end to end with its own iox-roudi: RESOURCE_LOCK "iceoryx" (tests/unit/daemon), and
@@ -29,10 +29,10 @@ add_dependencies(ingest_cli_test longmap)
 longmap_add_test(build_cli_test build_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 add_dependencies(build_cli_test longmap)
 longmap_add_test(posegraph_cli_test posegraph_cli_test.cc
-  LIBS longmap::mapper nlohmann_json::nlohmann_json)
+  LIBS longmap::mapper_synthetic nlohmann_json::nlohmann_json)
 add_dependencies(posegraph_cli_test longmap)
 longmap_add_test(optimize_cli_test optimize_cli_test.cc
-  LIBS longmap_synthetic_vi_map longmap::map nlohmann_json::nlohmann_json)
+  LIBS longmap::mapper_synthetic longmap::map nlohmann_json::nlohmann_json)
 add_dependencies(optimize_cli_test longmap)
 longmap_add_test(localize_cli_test localize_cli_test.cc
   LIBS longmap::map longmap_synthetic_map nlohmann_json::nlohmann_json)

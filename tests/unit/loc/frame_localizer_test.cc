@@ -3,22 +3,22 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
-#include "shared/loc/synthetic_map.h"
+#include "shared/sim/synthetic_map.h"
 #include "tests/testing/pose_matchers.h"
 
 namespace longmap::loc {
 namespace {
 
-// A small synthetic localization map (shared/loc/synthetic_map.h) and a rig whose camera 0 has
+// A small synthetic localization map (shared/sim/synthetic_map.h) and a rig whose camera 0 has
 // the map's pinhole intrinsics.
 class FrameLocalizerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    model_ = new loc::AppearanceModel(loc::AppearanceModelOptions{});
-    loc::SyntheticMapOptions options;
+    model_ = new sim::AppearanceModel(sim::AppearanceModelOptions{});
+    sim::SyntheticMapOptions options;
     options.num_keyframes = 300;
     options.num_landmarks = 4000;
-    map_ = new loc::SyntheticMap(loc::GenerateSyntheticMap(options, *model_));
+    map_ = new sim::SyntheticMap(sim::GenerateSyntheticMap(options, *model_));
     const loc::LocalizationDatabase& db = map_->database;
     auto projection = loc::DescriptorProjection::Train(db.descriptors, db.landmark_of,
                                                        loc::ProjectionTrainingOptions{});
@@ -38,7 +38,7 @@ class FrameLocalizerTest : public ::testing::Test {
 
   static sensors::Rig Rig(const core::SE3& T_I_C) {
     sensors::Rig rig;
-    const loc::SyntheticMapOptions& o = map_->options;
+    const sim::SyntheticMapOptions& o = map_->options;
     rig.cameras.push_back(sensors::RigCamera{
         "cam0",
         sensors::Camera::Create(sensors::CameraModelType::kPinholeRadtan, o.width_px, o.height_px,
@@ -57,15 +57,15 @@ class FrameLocalizerTest : public ::testing::Test {
     return h;
   }
 
-  static loc::AppearanceModel* model_;
-  static loc::SyntheticMap* map_;
+  static sim::AppearanceModel* model_;
+  static sim::SyntheticMap* map_;
   static loc::InvertedMultiIndex* index_;
   const core::SE3 T_I_C_ = core::SE3::Exp(
       (core::Vector6d() << 0.05, 0.0, -0.02, -1.5707963, 0.0, -1.5707963).finished());
   core::ManualClock clock_;
 };
-loc::AppearanceModel* FrameLocalizerTest::model_ = nullptr;
-loc::SyntheticMap* FrameLocalizerTest::map_ = nullptr;
+sim::AppearanceModel* FrameLocalizerTest::model_ = nullptr;
+sim::SyntheticMap* FrameLocalizerTest::map_ = nullptr;
 loc::InvertedMultiIndex* FrameLocalizerTest::index_ = nullptr;
 
 TEST_F(FrameLocalizerTest, QueriesGiveTheBodyPoseInTheMap) {
@@ -74,10 +74,10 @@ TEST_F(FrameLocalizerTest, QueriesGiveTheBodyPoseInTheMap) {
   EXPECT_FALSE((*localizer)->has_map());
   ASSERT_TRUE((*localizer)->Install(Handle("synthetic")).ok());
   EXPECT_TRUE((*localizer)->has_map());
-  loc::FastNormalSampler rng(5);
+  sim::FastNormalSampler rng(5);
   for (uint32_t keyframe : {30u, 120u, 250u}) {
-    const loc::SyntheticQuery q =
-        loc::GenerateSyntheticQuery(*map_, *model_, keyframe, loc::SyntheticQueryOptions{}, &rng);
+    const sim::SyntheticQuery q =
+        sim::GenerateSyntheticQuery(*map_, *model_, keyframe, sim::SyntheticQueryOptions{}, &rng);
     const FrameLocalization out = (*localizer)->LocalizeDescribed(q.bearings_C, q.descriptors);
     ASSERT_TRUE(out.queried);
     EXPECT_EQ(out.map_generation, 1u);
@@ -108,9 +108,9 @@ TEST_F(FrameLocalizerTest, BadMapsAreRejectedAndTheOldOneStays) {
                 std::to_string(index_->landmark_bound()));
 
   // The good map is still the one used.
-  loc::FastNormalSampler rng(9);
-  const loc::SyntheticQuery q =
-      loc::GenerateSyntheticQuery(*map_, *model_, 100, loc::SyntheticQueryOptions{}, &rng);
+  sim::FastNormalSampler rng(9);
+  const sim::SyntheticQuery q =
+      sim::GenerateSyntheticQuery(*map_, *model_, 100, sim::SyntheticQueryOptions{}, &rng);
   const FrameLocalization out = (*localizer)->LocalizeDescribed(q.bearings_C, q.descriptors);
   EXPECT_EQ(out.map_generation, 1u);
   EXPECT_TRUE(out.result.localized());
@@ -120,9 +120,9 @@ TEST_F(FrameLocalizerTest, AReloadIsSwappedInAtTheNextQuery) {
   auto localizer = FrameLocalizer::Create(Rig(T_I_C_), FrameLocalizerOptions{}, &clock_);
   ASSERT_TRUE(localizer.ok());
   ASSERT_TRUE((*localizer)->Install(Handle("first")).ok());
-  loc::FastNormalSampler rng(3);
-  const loc::SyntheticQuery q =
-      loc::GenerateSyntheticQuery(*map_, *model_, 60, loc::SyntheticQueryOptions{}, &rng);
+  sim::FastNormalSampler rng(3);
+  const sim::SyntheticQuery q =
+      sim::GenerateSyntheticQuery(*map_, *model_, 60, sim::SyntheticQueryOptions{}, &rng);
   EXPECT_EQ((*localizer)->LocalizeDescribed(q.bearings_C, q.descriptors).map_generation, 1u);
   ASSERT_EQ((*localizer)->Install(Handle("second")).value(), 2u);
   const FrameLocalization out = (*localizer)->LocalizeDescribed(q.bearings_C, q.descriptors);
@@ -133,9 +133,9 @@ TEST_F(FrameLocalizerTest, AReloadIsSwappedInAtTheNextQuery) {
 TEST_F(FrameLocalizerTest, TooFewKeypointsOrNoMapIsNotAQuery) {
   auto localizer = FrameLocalizer::Create(Rig(T_I_C_), FrameLocalizerOptions{}, &clock_);
   ASSERT_TRUE(localizer.ok());
-  loc::FastNormalSampler rng(4);
-  const loc::SyntheticQuery q =
-      loc::GenerateSyntheticQuery(*map_, *model_, 60, loc::SyntheticQueryOptions{}, &rng);
+  sim::FastNormalSampler rng(4);
+  const sim::SyntheticQuery q =
+      sim::GenerateSyntheticQuery(*map_, *model_, 60, sim::SyntheticQueryOptions{}, &rng);
   EXPECT_FALSE((*localizer)->LocalizeDescribed(q.bearings_C, q.descriptors).queried);  // no map yet
   ASSERT_TRUE((*localizer)->Install(Handle("m")).ok());
   const auto few = (*localizer)->LocalizeDescribed(std::span(q.bearings_C).first(10),
