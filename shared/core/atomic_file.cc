@@ -1,6 +1,7 @@
 #include "shared/core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -77,6 +78,38 @@ Status AtomicFileWriter::Commit() {
   }
   committed_ = true;
   return FsyncDirectory(ParentDirectory(path_));
+}
+
+Expected<int> RemoveStaleTemporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string prefix = fs::path(path).filename().string() + ".tmp.";
+  std::error_code error;
+  fs::directory_iterator it(ParentDirectory(path), error);
+  if (error) return 0;
+  int removed = 0;
+  for (; it != fs::directory_iterator(); it.increment(error)) {
+    if (error) break;
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    // "<pid>.<n>" after the prefix; anything else is not ours.
+    const std::string rest = name.substr(prefix.size());
+    const size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos || dot + 1 == rest.size() ||
+        rest.find_first_not_of("0123456789.") != std::string::npos ||
+        rest.find('.', dot + 1) != std::string::npos || dot > 9) {
+      continue;
+    }
+    const pid_t pid = static_cast<pid_t>(std::stol(rest.substr(0, dot)));
+    if (pid <= 0) continue;
+    const bool alive = pid != getpid() && (::kill(pid, 0) == 0 || errno == EPERM);
+    if (alive) continue;
+    if (fs::remove(it->path(), error)) ++removed;
+    if (error) {
+      return IoError(it->path().string() + ": cannot remove a stale temporary file: " +
+                     error.message());
+    }
+  }
+  return removed;
 }
 
 Status WriteFileAtomically(const std::string& path, std::string_view contents) {

@@ -41,6 +41,12 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
+// Removes the "<path>.tmp.<pid>.<n>" files that writers of `path` left behind when their process
+// died between Open and Commit (a crash, SIGKILL, power loss). A temporary is stale when its pid
+// is no running process, or is this process: call it before this process opens a writer of
+// `path` (a restarted daemon, in a container, may get the pid of the one that died). Returns how
+// many files it removed; a missing folder is 0.
+Expected<int> RemoveStaleTemporaries(const std::string& path);
 // The whole of `contents` into `path`, atomically.
 Status WriteFileAtomically(const std::string& path, std::string_view contents);
 // Makes a rename or a creation inside `dir` durable.

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -62,6 +63,45 @@ TEST_F(AtomicFileTest, ProcessKilledMidWriteLeavesTheOldFile) {
   int status = 0;
   waitpid(pid, &status, 0);
   EXPECT_EQ(ReadFileToString(path).value(), "old");
+}
+
+TEST_F(AtomicFileTest, StaleTemporariesOfDeadWritersAreRemovedAndLiveOnesKept) {
+  const std::string path = dir_ / "a.txt";
+  ASSERT_TRUE(WriteFileAtomically(path, "old").ok());
+  // A writer that died mid-write leaves its temporary (no destructor ran).
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    auto writer = AtomicFileWriter::Open(path);
+    if (!writer.ok()) _exit(2);
+    (void)writer->Write("partial");
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::string dead_temp;  // "<path>.tmp.<pid>.<n>", n from the counter the child inherited
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    if (entry.path().string().rfind(path + ".tmp." + std::to_string(pid) + ".", 0) == 0) {
+      dead_temp = entry.path().string();
+    }
+  }
+  ASSERT_FALSE(dead_temp.empty()) << "the dead writer left no temporary";
+  // The temporary of a live writer of another process (the parent of this test is alive), and
+  // files that only look alike, stay.
+  const std::string live_temp = path + ".tmp." + std::to_string(getppid()) + ".3";
+  const std::string other = path + ".tmp.notes";
+  const std::string other_target = (dir_ / "b.txt").string() + ".tmp." + std::to_string(pid) + ".0";
+  for (const std::string& p : {live_temp, other, other_target}) std::ofstream(p) << "x";
+
+  const Expected<int> removed = RemoveStaleTemporaries(path);
+  ASSERT_TRUE(removed.ok()) << removed.status().ToString();
+  EXPECT_EQ(*removed, 1);
+  EXPECT_FALSE(std::filesystem::exists(dead_temp));
+  for (const std::string& p : {live_temp, other, other_target}) {
+    EXPECT_TRUE(std::filesystem::exists(p)) << p;
+  }
+  EXPECT_EQ(ReadFileToString(path).value(), "old");
+  EXPECT_EQ(RemoveStaleTemporaries((dir_ / "missing_dir" / "a.txt").string()).value(), 0);
 }
 
 TEST_F(AtomicFileTest, ErrorsNameThePath) {
