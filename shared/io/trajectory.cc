@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "shared/core/atomic_file.h"
+#include "shared/core/check.h"
 #include "shared/core/text.h"
 
 namespace longmap::io {
@@ -330,65 +331,74 @@ core::Expected<Trajectory> ReadTrajectoryDetectingFormat(const std::string& path
   return ParseTrajectory(text, path, format);
 }
 
+std::string FormatTrajectoryHeader(TrajectoryFormat format, bool full_euroc) {
+  switch (format) {
+    case TrajectoryFormat::kTum:
+      return "# t tx ty tz qx qy qz qw\n";
+    case TrajectoryFormat::kKitti:
+      return "";  // the format has no comments
+    case TrajectoryFormat::kEuroc:
+      break;
+  }
+  std::string out =
+      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], "
+      "q_RS_y [], q_RS_z []";
+  if (full_euroc) {
+    out +=
+        ", v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], "
+        "b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], "
+        "b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]";
+  }
+  return out + "\n";
+}
+
+void AppendTrajectoryLine(const StampedPose& pose, TrajectoryFormat format, bool full_euroc,
+                          std::string* out) {
+  const Eigen::Quaterniond& q = pose.T_W_B.q();
+  const Eigen::Vector3d& t = pose.T_W_B.t();
+  switch (format) {
+    case TrajectoryFormat::kTum:
+      AppendSeconds(*out, pose.t_ns);
+      AppendVector(*out, t, ' ');
+      AppendVector(*out, q.vec(), ' ');
+      out->push_back(' ');
+      AppendNumber(*out, q.w());
+      break;
+    case TrajectoryFormat::kKitti: {
+      const Eigen::Matrix<double, 3, 4> T = pose.T_W_B.Matrix3x4();
+      for (int i = 0; i < 12; ++i) {
+        if (i > 0) out->push_back(' ');
+        AppendNumber(*out, T(i / 4, i % 4));
+      }
+      break;
+    }
+    case TrajectoryFormat::kEuroc:
+      *out += std::to_string(pose.t_ns);
+      AppendVector(*out, t, ',');
+      out->push_back(',');
+      AppendNumber(*out, q.w());
+      AppendVector(*out, q.vec(), ',');
+      if (full_euroc) {
+        LONGMAP_CHECK(pose.v_W && pose.gyro_bias && pose.accel_bias,
+                      "a full EuRoC line needs velocity and biases");
+        AppendVector(*out, *pose.v_W, ',');
+        AppendVector(*out, *pose.gyro_bias, ',');
+        AppendVector(*out, *pose.accel_bias, ',');
+      }
+      break;
+  }
+  out->push_back('\n');
+}
+
 std::string FormatTrajectory(const Trajectory& trajectory, TrajectoryFormat format) {
-  std::string out;
-  out.reserve(trajectory.poses.size() * 160);
   bool full_euroc = !trajectory.poses.empty();
   for (const StampedPose& pose : trajectory.poses) {
     full_euroc = full_euroc && pose.v_W && pose.gyro_bias && pose.accel_bias;
   }
-  switch (format) {
-    case TrajectoryFormat::kTum:
-      out += "# t tx ty tz qx qy qz qw\n";
-      break;
-    case TrajectoryFormat::kKitti:
-      break;  // the format has no comments
-    case TrajectoryFormat::kEuroc:
-      out +=
-          "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], "
-          "q_RS_y [], q_RS_z []";
-      if (full_euroc) {
-        out +=
-            ", v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], "
-            "b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], "
-            "b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]";
-      }
-      out += "\n";
-      break;
-  }
+  std::string out = FormatTrajectoryHeader(format, full_euroc);
+  out.reserve(out.size() + trajectory.poses.size() * 160);
   for (const StampedPose& pose : trajectory.poses) {
-    const Eigen::Quaterniond& q = pose.T_W_B.q();
-    const Eigen::Vector3d& t = pose.T_W_B.t();
-    switch (format) {
-      case TrajectoryFormat::kTum:
-        AppendSeconds(out, pose.t_ns);
-        AppendVector(out, t, ' ');
-        AppendVector(out, q.vec(), ' ');
-        out.push_back(' ');
-        AppendNumber(out, q.w());
-        break;
-      case TrajectoryFormat::kKitti: {
-        const Eigen::Matrix<double, 3, 4> T = pose.T_W_B.Matrix3x4();
-        for (int i = 0; i < 12; ++i) {
-          if (i > 0) out.push_back(' ');
-          AppendNumber(out, T(i / 4, i % 4));
-        }
-        break;
-      }
-      case TrajectoryFormat::kEuroc:
-        out += std::to_string(pose.t_ns);
-        AppendVector(out, t, ',');
-        out.push_back(',');
-        AppendNumber(out, q.w());
-        AppendVector(out, q.vec(), ',');
-        if (full_euroc) {
-          AppendVector(out, *pose.v_W, ',');
-          AppendVector(out, *pose.gyro_bias, ',');
-          AppendVector(out, *pose.accel_bias, ',');
-        }
-        break;
-    }
-    out.push_back('\n');
+    AppendTrajectoryLine(pose, format, full_euroc, &out);
   }
   return out;
 }

@@ -71,5 +71,11 @@ core::Status WriteTrajectory(const std::string& path, const Trajectory& trajecto
                              TrajectoryFormat format);
 // The text WriteTrajectory writes.
 std::string FormatTrajectory(const Trajectory& trajectory, TrajectoryFormat format);
+// The same in pieces, for a writer that streams poses as they come: FormatTrajectory's text is
+// the header followed by one line per pose. full_euroc: the 17-field EuRoC form (every pose must
+// then have velocity and biases), else the 8-field one; other formats ignore it.
+std::string FormatTrajectoryHeader(TrajectoryFormat format, bool full_euroc = false);
+void AppendTrajectoryLine(const StampedPose& pose, TrajectoryFormat format, bool full_euroc,
+                          std::string* out);
 
 }  // namespace longmap::io

@@ -113,6 +113,21 @@ TEST_F(TrajectoryIoTest, EurocRoundTripKeepsVelocityAndBiases) {
   EXPECT_FALSE(reread->poses[0].v_W.has_value());
 }
 
+TEST_F(TrajectoryIoTest, HeaderAndLinesAreTheWholeFormattedText) {
+  for (const bool with_state : {false, true}) {
+    const Trajectory trajectory = RandomTrajectory(4, with_state);
+    for (const TrajectoryFormat format :
+         {TrajectoryFormat::kTum, TrajectoryFormat::kKitti, TrajectoryFormat::kEuroc}) {
+      std::string streamed = FormatTrajectoryHeader(format, with_state);
+      for (const StampedPose& pose : trajectory.poses) {
+        AppendTrajectoryLine(pose, format, with_state, &streamed);
+      }
+      EXPECT_EQ(streamed, FormatTrajectory(trajectory, format))
+          << TrajectoryFormatName(format) << (with_state ? " with state" : "");
+    }
+  }
+}
+
 TEST_F(TrajectoryIoTest, KittiRoundTripNumbersPosesByIndex) {
   const Trajectory written = RandomTrajectory(10, false);
   const std::string path = dir_ / "poses.txt";
