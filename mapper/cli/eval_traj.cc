@@ -1,6 +1,7 @@
 // longmap eval-traj: ATE and RPE of an estimated trajectory against ground truth. A thin shell over
-// shared/eval/trajectory_evaluation.h; the definitions it prints in --help are those of the
-// library.
+// shared/eval/trajectory_evaluation.h (and, with --locmap, shared/eval/map_alignment.h); the
+// definitions it prints in --help are those of the library. It scores the poses longmapd records
+// (--record-poses): the map-frame file with --locmap, the odom file SE(3)-aligned.
 
 #include <cmath>
 #include <cstdio>
@@ -14,8 +15,10 @@
 #include "mapper/cli/command.h"
 #include "mapper/cli/command_line.h"
 #include "shared/core/so3.h"
+#include "shared/eval/map_alignment.h"
 #include "shared/eval/trajectory_evaluation.h"
 #include "shared/io/trajectory.h"
+#include "shared/loc/localization_map.h"
 
 namespace longmap::cli {
 namespace {
@@ -38,6 +41,11 @@ constexpr const char* kDefinitions = R"(Definitions:
               'scale' is s, the factor from estimate lengths to ground-truth lengths: an estimate
               2.5 times too large has scale 0.4. The reported transform maps the estimate into
               the ground-truth frame: p_gt = s R p_est + t.
+  --locmap    the estimate is in the frame G of this localization map (longmapd's map-frame
+              poses): G is aligned to the ground-truth world W once, on the map's keyframes that
+              carry ground truth (their estimated vs true positions, by --align: se3 or yaw), and
+              the estimate is mapped through that T_W_G and scored with no further alignment, so
+              the map's own error stays in the score (alignment "map_ground_truth").
   ATE         e_i = |p_gt_i - (s R p_est_i + t)| in m; rmse = sqrt(mean e_i^2), mean, median,
               std (population), min, max over the associated poses.
   RPE         with --rpe-delta-m D (evo_rpe --delta D --delta_unit m, all_pairs off): walk the
@@ -83,7 +91,7 @@ void PrintStatistics(const char* label, const eval::ErrorStatistics& s, const ch
 int RunEvalTraj(int argc, char** argv) {
   CLI::App app{"Absolute and relative trajectory error of an estimate against ground truth.",
                "longmap eval-traj"};
-  std::string gt_path, est_path;
+  std::string gt_path, est_path, locmap_path;
   std::string gt_format = "auto", est_format = "auto", align = "se3";
   double max_dt_ms = 10.0;
   double rpe_delta_m = 0.0;
@@ -97,6 +105,9 @@ int RunEvalTraj(int argc, char** argv) {
   app.add_option("--est-format", est_format, "auto|tum|kitti|euroc")
       ->check(CLI::IsMember(kFormats))
       ->capture_default_str();
+  app.add_option("--locmap", locmap_path,
+                 "the estimate is in this localization map's frame: align the map's keyframes "
+                 "to the ground truth (--align se3|yaw) and score the poses through it as they are");
   app.add_option("--align", align, "se3|sim3|yaw|none")
       ->check(CLI::IsMember({"se3", "sim3", "yaw", "none"}))
       ->capture_default_str();
@@ -112,11 +123,27 @@ int RunEvalTraj(int argc, char** argv) {
 
   const core::Expected<io::Trajectory> gt = Read(gt_path, gt_format);
   if (!gt.ok()) return Fail(kCommand, "ground truth: " + gt.status().ToString());
-  const core::Expected<io::Trajectory> est = Read(est_path, est_format);
+  core::Expected<io::Trajectory> est = Read(est_path, est_format);
   if (!est.ok()) return Fail(kCommand, "estimate: " + est.status().ToString());
 
   eval::TrajectoryEvaluationOptions options;
   options.alignment = eval::AlignmentMethodFromName(align).value();  // checked by CLI11
+  std::optional<eval::Sim3Transform> T_W_G;  // with --locmap
+  const eval::AlignmentMethod map_alignment = options.alignment;
+  if (!locmap_path.empty()) {
+    if (map_alignment != eval::AlignmentMethod::kSe3 &&
+        map_alignment != eval::AlignmentMethod::kYaw) {
+      return Fail(kCommand, "--locmap aligns the map rigidly: --align must be se3 or yaw, got " +
+                                align);
+    }
+    const core::Expected<loc::LocalizationMap> map = loc::LoadLocalizationMap(locmap_path);
+    if (!map.ok()) return Fail(kCommand, map.status().ToString());
+    core::Expected<eval::Sim3Transform> aligned = eval::AlignMapToGroundTruth(*map, map_alignment);
+    if (!aligned.ok()) return Fail(kCommand, locmap_path + ": " + aligned.status().ToString());
+    T_W_G = *aligned;
+    for (io::StampedPose& pose : est->poses) pose.T_W_B = T_W_G->Apply(pose.T_W_B);
+    options.alignment = eval::AlignmentMethod::kNone;
+  }
   options.timestamp_association.max_dt_ns = core::MillisecondsToNs(max_dt_ms);
   if (rpe_option->count() > 0) options.rpe_delta_m = rpe_delta_m;
   const core::Expected<eval::TrajectoryEvaluation> evaluation =
@@ -135,10 +162,13 @@ int RunEvalTraj(int argc, char** argv) {
   } else {
     std::printf("associated %zu poses by timestamp (max dt %g ms)\n", r.pairs.size(), max_dt_ms);
   }
-  const Eigen::Vector3d& t = r.S_G_E.T_G_E.t();
+  // The transform that took the estimate into the ground truth's frame.
+  const eval::Sim3Transform& S = T_W_G ? *T_W_G : r.S_G_E;
+  const Eigen::Vector3d& t = S.T_G_E.t();
   std::printf("alignment %s: scale %.9f, rotation %.6f deg, translation [%.6f %.6f %.6f] m\n",
-              align.c_str(), r.S_G_E.scale, core::LogSO3(r.S_G_E.T_G_E.q()).norm() * 180.0 / M_PI,
-              t.x(), t.y(), t.z());
+              T_W_G ? ("map_ground_truth (" + align + " on " + locmap_path + "'s keyframes)").c_str()
+                    : align.c_str(),
+              S.scale, core::LogSO3(S.T_G_E.q()).norm() * 180.0 / M_PI, t.x(), t.y(), t.z());
   PrintStatistics("ATE          ", r.ate.stats_m, "m");
   if (r.rpe) {
     std::printf("RPE over %g m path, %zu pairs:\n", rpe_delta_m, r.rpe->pairs.size());
@@ -158,9 +188,9 @@ int RunEvalTraj(int argc, char** argv) {
         {"association", by_index ? "index" : "timestamp"},
         {"max_dt_ms", max_dt_ms},
         {"poses", r.pairs.size()},
-        {"align", align},
-        {"scale", r.S_G_E.scale},
-        {"alignment", AlignmentJson(r.S_G_E, options.alignment)},
+        {"align", T_W_G ? "map_ground_truth" : align},
+        {"scale", S.scale},
+        {"alignment", AlignmentJson(S, T_W_G ? map_alignment : options.alignment)},
         {"ate_rmse_m", r.ate.stats_m.rmse},
         {"ate_mean_m", r.ate.stats_m.mean},
         {"ate_median_m", r.ate.stats_m.median},
@@ -168,6 +198,7 @@ int RunEvalTraj(int argc, char** argv) {
         {"ate_min_m", r.ate.stats_m.min},
         {"ate_max_m", r.ate.stats_m.max},
     };
+    if (T_W_G) summary["locmap"] = locmap_path;
     if (r.rpe) {
       summary["rpe_delta_m"] = rpe_delta_m;
       summary["rpe_pairs"] = r.rpe->pairs.size();

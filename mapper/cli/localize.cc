@@ -23,6 +23,7 @@
 #include "shared/core/log.h"
 #include "shared/core/resource_usage.h"
 #include "shared/eval/alignment.h"
+#include "shared/eval/map_alignment.h"
 #include "shared/features/brisk_describer.h"
 #include "shared/features/grid_detector.h"
 #include "shared/io/asl_dataset.h"
@@ -49,18 +50,6 @@ std::optional<core::SE3> GroundTruthAt(const io::Trajectory& gt, core::TimeNs t_
   if (after->t_ns - before->t_ns > max_gap_ns) return std::nullopt;
   const double alpha = static_cast<double>(t_ns - before->t_ns) / static_cast<double>(after->t_ns - before->t_ns);
   return core::Interpolate(before->T_W_B, after->T_W_B, alpha);
-}
-
-// T_W_G from the keyframes that carry ground truth (Umeyama on positions, or yaw only).
-core::Expected<eval::Sim3Transform> AlignMapToGroundTruth(const loc::LocalizationMap& map,
-                                                          eval::AlignmentMethod method) {
-  std::vector<Eigen::Vector3d> p_G, p_W;
-  for (const loc::LocalizationKeyframe& kf : map.keyframes()) {
-    if (!kf.T_W_I_ground_truth) continue;
-    p_G.push_back(kf.T_G_I.t());
-    p_W.push_back(kf.T_W_I_ground_truth->t());
-  }
-  return eval::Align(p_G, p_W, method);
 }
 
 }  // namespace
@@ -105,8 +94,8 @@ int RunLocalize(int argc, char** argv) {
   std::optional<eval::Sim3Transform> T_W_G;
   const bool can_score = dataset->ground_truth().has_value() && map->num_keyframes_with_ground_truth() >= 3;
   if (can_score) {
-    auto aligned = AlignMapToGroundTruth(*map, align_name == "yaw" ? eval::AlignmentMethod::kYaw
-                                                                    : eval::AlignmentMethod::kSe3);
+    auto aligned = eval::AlignMapToGroundTruth(
+        *map, align_name == "yaw" ? eval::AlignmentMethod::kYaw : eval::AlignmentMethod::kSe3);
     if (!aligned.ok()) {
       LONGMAP_LOG_WARN("localize: cannot align the map to the ground truth ({}); results are not scored",
                        aligned.status().ToString());

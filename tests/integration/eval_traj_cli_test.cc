@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -17,7 +18,9 @@
 #include "shared/core/atomic_file.h"
 #include "shared/core/so3.h"
 #include "shared/io/trajectory.h"
+#include "shared/map/storage.h"
 #include "tests/testing/cli_test.h"
+#include "tests/unit/map/synthetic_map.h"
 
 namespace longmap {
 namespace {
@@ -140,6 +143,68 @@ TEST_F(EvalTrajCliTest, NoisyCopyReportsTheNoiseRmse) {
   EXPECT_NEAR(j["ate_mean_m"].get<double>(), sum_m / double(m.size()), 1e-9);
   EXPECT_NEAR(j["ate_max_m"].get<double>(), max_m, 1e-9);
   EXPECT_NEAR(j["scale"].get<double>(), 1.0 / kScaleEstimateFromGt, 1e-12);
+}
+
+// longmapd's map-frame poses are scored through the map's own ground-truth alignment: a map of
+// a corridor whose frame G is T_W_G away from the ground-truth world W, and an estimate in G that
+// is the keyframes' truth shifted by a constant 2 cm. --locmap aligns G from the keyframes, not
+// the estimate, so the 2 cm stay in the score; an se3 fit of the estimate would absorb them.
+TEST_F(EvalTrajCliTest, LocmapScoresMapFramePosesThroughTheMapsGroundTruthAlignment) {
+  const core::SE3 T_W_G(core::ExpSO3(Eigen::Vector3d(0.0, 0.0, 0.8)),
+                        Eigen::Vector3d(40.0, -15.0, 1.0));
+  map::IdGenerator ids(5);
+  testing::SyntheticMapOptions options;
+  options.vertices_per_mission = 40;
+  testing::SyntheticMap synthetic = testing::BuildSyntheticMap(options, &ids);
+  for (auto& [id, landmark] : synthetic.map.landmarks()) {
+    synthetic.map.MutableLandmark(id).quality = map::LandmarkQuality::kGood;  // export-loc keeps
+  }
+  io::Trajectory gt, est;
+  const Eigen::Vector3d offset_G(0.02, 0.0, 0.0);  // the estimate's error, in G
+  for (const auto& [id, vertex] : synthetic.map.vertices()) {
+    // One mission with a known base frame: its M is G, T_G_I = T_M_I.
+    const core::SE3 T_W_I = T_W_G * vertex.T_M_I;
+    synthetic.map.MutableVertex(id).T_W_I_ground_truth = T_W_I;
+    gt.poses.push_back({vertex.t_ns, T_W_I, std::nullopt, std::nullopt, std::nullopt});
+    est.poses.push_back({vertex.t_ns, core::SE3(vertex.T_M_I.q(), vertex.T_M_I.t() + offset_G),
+                         std::nullopt, std::nullopt, std::nullopt});
+  }
+  const auto by_time = [](const io::StampedPose& a, const io::StampedPose& b) {
+    return a.t_ns < b.t_ns;
+  };
+  std::sort(gt.poses.begin(), gt.poses.end(), by_time);
+  std::sort(est.poses.begin(), est.poses.end(), by_time);
+  const std::string map_path = Path("corridor.lmap");
+  ASSERT_TRUE(map::SaveMap(synthetic.map, map_path).ok());
+  const std::string loc = Path("corridor.loc");
+  const RunResult exported = CliTest::Run("export-loc '" + map_path + "' -o '" + loc + "'");
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  const std::string gt_path = WriteTrajectory("gt.csv", gt, io::TrajectoryFormat::kEuroc);
+  const std::string est_path = WriteTrajectory("poses.csv", est, io::TrajectoryFormat::kEuroc);
+
+  RunResult run = Run("--gt " + gt_path + " --est " + est_path + " --locmap " + loc + " --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  nlohmann::json j = LastJsonLine(run.out);
+  EXPECT_EQ(j["align"], "map_ground_truth");
+  EXPECT_EQ(j["locmap"], loc);
+  EXPECT_EQ(j["poses"], 40);
+  EXPECT_NEAR(j["ate_rmse_m"].get<double>(), offset_G.norm(), /*max_ate_error_m=*/1e-6);
+  EXPECT_NEAR(j["ate_max_m"].get<double>(), offset_G.norm(), 1e-6);
+  // The reported transform is the map's T_W_G.
+  EXPECT_NEAR(j["alignment"]["translation_m"][0].get<double>(), T_W_G.t().x(), 1e-6);
+  EXPECT_NEAR(j["alignment"]["translation_m"][1].get<double>(), T_W_G.t().y(), 1e-6);
+  EXPECT_NE(run.out.find("alignment map_ground_truth (se3 on " + loc), std::string::npos)
+      << run.out;
+
+  // A rigid fit of the estimate itself absorbs the constant error.
+  run = Run("--gt " + gt_path + " --est " + est_path + " --align se3 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_LT(LastJsonLine(run.out)["ate_rmse_m"].get<double>(), 1e-6);
+
+  // The map is aligned rigidly, never by Sim(3) or not at all.
+  run = Run("--gt " + gt_path + " --est " + est_path + " --locmap " + loc + " --align sim3");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("--align must be se3 or yaw, got sim3"), std::string::npos) << run.err;
 }
 
 TEST_F(EvalTrajCliTest, KittiFilesAssociateByIndex) {
