@@ -6,7 +6,8 @@
 // (rosbag_replay_data.h).
 //
 // Threading: ReplaySource calls LoadFrame from its one prefetch thread only, and per camera in
-// increasing index order, so an implementation may read sequentially and need not be thread-safe.
+// increasing index order (starting over at 0 for each loop of a looped replay), so an
+// implementation need not be thread-safe.
 
 #include <cstddef>
 #include <string>

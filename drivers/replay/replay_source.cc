@@ -20,6 +20,10 @@ core::Status ReplayOptions::Validate() const {
     return core::InvalidArgument("replay: rate must be >= 0 (0 = as fast as possible), got " +
                                  std::to_string(rate));
   }
+  if (loops < 1) {
+    return core::InvalidArgument("replay: loops must be >= 1 (1 = play once), got " +
+                                 std::to_string(loops));
+  }
   if (prefetch_frames < 1) {
     return core::InvalidArgument("replay: prefetch_frames must be >= 1, got " +
                                  std::to_string(prefetch_frames));
@@ -43,6 +47,12 @@ ReplaySource::ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions optio
   LONGMAP_CHECK(valid.ok(), valid.ToString());
   const size_t n = data_->num_cameras();
   LONGMAP_CHECK(n == data_->rig().cameras.size(), "replay data and rig disagree on the cameras");
+  const std::vector<sensors::ImuSample>& imu = data_->imu();
+  if (options_.loops > 1 && imu.size() >= 2) {
+    const core::TimeNs span_ns = imu.back().t_ns - imu.front().t_ns;
+    loops_ = static_cast<size_t>(options_.loops);
+    loop_period_ns_ = span_ns + span_ns / static_cast<core::TimeNs>(imu.size() - 1);
+  }
   loaded_.resize(n);
   next_load_.assign(n, 0);
   next_deliver_.assign(n, 0);
@@ -50,6 +60,18 @@ ReplaySource::ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions optio
 }
 
 ReplaySource::~ReplaySource() { Stop(); }
+
+int ReplaySource::loops_started() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return loops_started_;
+}
+
+sensors::ImuSample ReplaySource::LoopedImuSample(size_t index) const {
+  const std::vector<sensors::ImuSample>& imu = data_->imu();
+  sensors::ImuSample sample = imu[index % imu.size()];
+  sample.t_ns += LoopShift(index, imu.size());
+  return sample;
+}
 
 ReplayTiming ReplaySource::timing() const {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -68,7 +90,7 @@ void ReplaySource::ProduceLoop() {
     size_t best = n;
     bool more = false;
     for (size_t c = 0; c < n; ++c) {
-      if (next_load_[c] >= data_->num_frames(c)) continue;
+      if (next_load_[c] >= LoopedFrames(c)) continue;
       more = true;
       if (loaded_[c].size() < depth && (best == n || loaded_[c].size() < loaded_[best].size())) {
         best = c;
@@ -80,8 +102,10 @@ void ReplaySource::ProduceLoop() {
       continue;
     }
     const size_t index = next_load_[best]++;
+    const size_t per_loop = data_->num_frames(best);
     lock.unlock();
-    core::Expected<ReplayImage> image = data_->LoadFrame(best, index);
+    core::Expected<ReplayImage> image = data_->LoadFrame(best, index % per_loop);
+    if (image.ok()) image->t_ns += LoopShift(index, per_loop);
     lock.lock();
     loaded_[best].push_back(Loaded{index, std::move(image)});
     changed_.notify_all();
@@ -89,11 +113,10 @@ void ReplaySource::ProduceLoop() {
 }
 
 ReplaySource::Pick ReplaySource::ChooseNext(size_t* camera) {
-  const std::vector<sensors::ImuSample>& imu = data_->imu();
   core::TimeNs best_t = 0;
   Pick pick = Pick::kNone;
-  if (next_imu_ < imu.size()) {
-    best_t = imu[next_imu_].t_ns;
+  if (next_imu_ < LoopedImu()) {
+    best_t = LoopedImuSample(next_imu_).t_ns;
     pick = Pick::kImu;
   }
   for (size_t c = 0; c < loaded_.size(); ++c) {
@@ -119,7 +142,7 @@ ReplaySource::Pick ReplaySource::ChooseNext(size_t* camera) {
       ++next_deliver_[c];
       changed_.notify_all();
     }
-    if (next_deliver_[c] >= data_->num_frames(c)) continue;  // this camera is done
+    if (next_deliver_[c] >= LoopedFrames(c)) continue;  // this camera is done
     if (loaded_[c].empty()) return Pick::kWait;               // its next image is still loading
     const core::TimeNs t = loaded_[c].front().image->t_ns;
     // Strictly earlier wins, so at equal times the IMU and lower camera indices go first.
@@ -133,7 +156,6 @@ ReplaySource::Pick ReplaySource::ChooseNext(size_t* camera) {
 }
 
 void ReplaySource::PublishLoop() {
-  const std::vector<sensors::ImuSample>& imu = data_->imu();
   while (!stopping()) {
     size_t camera = 0;
     core::TimeNs t_ns = 0;
@@ -149,7 +171,12 @@ void ReplaySource::PublishLoop() {
         if (stopping()) return;
       }
       if (pick == Pick::kNone) break;
-      t_ns = pick == Pick::kImu ? imu[next_imu_].t_ns : loaded_[camera].front().image->t_ns;
+      const size_t loop = pick == Pick::kImu
+                              ? next_imu_ / data_->imu().size()
+                              : loaded_[camera].front().index / data_->num_frames(camera);
+      loops_started_ = std::max(loops_started_, static_cast<int>(loop) + 1);
+      t_ns = pick == Pick::kImu ? LoopedImuSample(next_imu_).t_ns
+                                : loaded_[camera].front().image->t_ns;
       if (!schedule_.anchored()) schedule_.Anchor(t_ns, clock_->NowNs());
       deadline_ns = schedule_.Deadline(t_ns);
     }
@@ -160,7 +187,7 @@ void ReplaySource::PublishLoop() {
     }
     const core::TimeNs stamp_ns = Stamp(deadline_ns, t_ns);
     if (pick == Pick::kImu) {
-      DeliverImu(imu[next_imu_], stamp_ns);
+      DeliverImu(LoopedImuSample(next_imu_), stamp_ns);
       std::lock_guard<std::mutex> lock(mutex_);
       ++next_imu_;
       continue;

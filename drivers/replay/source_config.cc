@@ -142,6 +142,7 @@ core::Expected<SourceConfig> ReadSourceConfig(const std::string& path) {
     replay.Read("rate", &config.replay.rate);
     replay.Read("restamp_to_host", &config.replay.restamp_to_host);
     replay.Read("prefetch_frames", &config.replay.prefetch_frames);
+    if (config.type != SourceType::kSim) replay.Read("loops", &config.replay.loops);
   }
   if (config.type == SourceType::kAsl) {
     reader.Child("asl").ReadRequired("path", &config.path);

@@ -10,6 +10,8 @@
 //     rate: 1.0                 #   speed factor; 0 = as fast as the consumer takes it
 //     restamp_to_host: true     #   stamps on the host clock, else the recording's times
 //     prefetch_frames: 4        #   images loaded ahead per camera (sim: rendered ahead)
+//     loops: 1                  #   asl and rosbag: plays the recording this many times, time
+//                               #   shifted to keep increasing (replay_source.h)
 //   asl:
 //     path: MH_01_easy          #   the folder holding mav0/ (its calibration is used)
 //   rosbag:

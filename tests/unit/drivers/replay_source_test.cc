@@ -1,7 +1,7 @@
 // ReplaySource over an ASL folder written in the test: every frame and IMU sample, in order, with
 // the recorded data; pacing against absolute deadlines on a fake clock; the stamp <-> recording
-// time mapping; bounded prefetch; a frame that fails to load; and, on the real clock, the mean
-// delivery jitter at rate 1 (printed, never asserted).
+// time mapping; looping; bounded prefetch; a frame that fails to load; and, on the real clock,
+// the mean delivery jitter at rate 1 (printed, never asserted).
 
 #include <algorithm>
 #include <atomic>
@@ -107,6 +107,38 @@ TEST_F(ReplaySourceTest, RestampedStampsKeepTheRecordingsRelativeTimingAndMapBac
     EXPECT_EQ(source.StampNs(want[i].t_ns), got[i].t_ns) << i;
   }
   EXPECT_TRUE(clock.sleep_targets().empty());
+}
+
+TEST_F(ReplaySourceTest, LoopsPlayTheRecordingAgainWithTimeAndSequencesStillIncreasing) {
+  ReplayOptions options;
+  options.rate = 0.0;
+  options.restamp_to_host = true;
+  options.loops = 3;
+  FakeReplayClock clock(5'000'000'000);
+  ReplaySource source(Data(), options, &clock);
+  // 100 IMU samples 5 ms apart: a span of 495 ms, plus one interval.
+  const core::TimeNs period_ns = 500 * core::kNsPerMillisecond;
+  EXPECT_EQ(source.loop_period_ns(), period_ns);
+  CollectingSink sink;
+  const std::vector<Delivered> got = RunToEnd(source, sink);
+  const std::vector<Delivered> once = testing::ExpectedStream(session_);
+  const size_t frames_per_loop = session_.frames[0].size();
+  ASSERT_EQ(got.size(), 3 * once.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    const size_t loop = i / once.size();
+    Delivered want = once[i % once.size()];
+    want.t_ns += static_cast<core::TimeNs>(loop) * period_ns;
+    if (want.is_frame) want.sequence += loop * frames_per_loop;
+    Delivered seen = got[i];
+    seen.t_ns = *source.RecordingTimeNs(seen.t_ns);  // the looped timeline
+    ASSERT_EQ(seen, want) << "item " << i << " (loop " << loop << ")";
+    if (i > 0) {
+      EXPECT_GE(got[i].t_ns, got[i - 1].t_ns) << i;  // ties: cam0 and cam1
+    }
+  }
+  EXPECT_EQ(source.loops_started(), 3);
+  for (const StreamStatus& s : source.Status()) EXPECT_EQ(s.counters.drops, 0u) << s.name;
+  EXPECT_EQ(source.Status()[0].counters.frames, 3 * frames_per_loop);
 }
 
 TEST_F(ReplaySourceTest, FastRateSleepsToAbsoluteDeadlinesOnTheFakeClock) {
@@ -291,6 +323,9 @@ TEST(ReplayOptionsTest, InvalidOptionsAreRejectedWithTheField) {
   options = {};
   options.prefetch_frames = 0;
   EXPECT_EQ(options.Validate().message(), "replay: prefetch_frames must be >= 1, got 0");
+  options = {};
+  options.loops = 0;
+  EXPECT_EQ(options.Validate().message(), "replay: loops must be >= 1 (1 = play once), got 0");
   EXPECT_TRUE(ReplayOptions{}.Validate().ok());
 }
 
