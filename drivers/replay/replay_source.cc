@@ -49,9 +49,15 @@ ReplaySource::ReplaySource(std::unique_ptr<ReplayData> data, ReplayOptions optio
   LONGMAP_CHECK(n == data_->rig().cameras.size(), "replay data and rig disagree on the cameras");
   const std::vector<sensors::ImuSample>& imu = data_->imu();
   if (options_.loops > 1 && imu.size() >= 2) {
+    // One camera frame period after the end: to the estimator the seam is a frame like any other
+    // (whose motion makes no sense), not a frame a few ms after the last one.
     const core::TimeNs span_ns = imu.back().t_ns - imu.front().t_ns;
+    const double rate_hz = data_->rig().cameras.empty() ? 0.0 : data_->rig().cameras[0].rate_hz;
     loops_ = static_cast<size_t>(options_.loops);
-    loop_period_ns_ = span_ns + span_ns / static_cast<core::TimeNs>(imu.size() - 1);
+    const core::TimeNs frame_period_ns =
+        rate_hz > 0.0 ? static_cast<core::TimeNs>(std::llround(1e9 / rate_hz))
+                      : span_ns / static_cast<core::TimeNs>(imu.size() - 1);
+    loop_period_ns_ = span_ns + frame_period_ns;
   }
   loaded_.resize(n);
   next_load_.assign(n, 0);

@@ -21,8 +21,9 @@
 //
 // Loops. With loops = N > 1 the recording plays N times back to back, as one longer recording
 // whose time keeps increasing: loop k's items carry their recorded time + k * P, where the loop
-// period P is the IMU's span plus its mean sample interval (so the seam looks like one more IMU
-// period). Frame sequence numbers keep increasing too. The motion jumps at each seam (an
+// period P is the IMU's span plus one frame period of camera 0 (the rig's rate_hz; without a
+// camera, one mean IMU interval), so the seam comes at the recording's frame cadence. Frame
+// sequence numbers keep increasing too. The motion jumps at each seam (an
 // estimator resets there, as after a tracking loss). RecordingTimeNs() maps to this looped
 // timeline: only the first loop lies on the recording's ground truth. A recording with fewer than
 // two IMU samples has no period and plays once.

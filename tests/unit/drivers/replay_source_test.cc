@@ -116,8 +116,9 @@ TEST_F(ReplaySourceTest, LoopsPlayTheRecordingAgainWithTimeAndSequencesStillIncr
   options.loops = 3;
   FakeReplayClock clock(5'000'000'000);
   ReplaySource source(Data(), options, &clock);
-  // 100 IMU samples 5 ms apart: a span of 495 ms, plus one interval.
-  const core::TimeNs period_ns = 500 * core::kNsPerMillisecond;
+  // 100 IMU samples 5 ms apart: a span of 495 ms, plus one 20 Hz camera frame period.
+  ASSERT_EQ(session_.rig.cameras[0].rate_hz, 20.0);
+  const core::TimeNs period_ns = 545 * core::kNsPerMillisecond;
   EXPECT_EQ(source.loop_period_ns(), period_ns);
   CollectingSink sink;
   const std::vector<Delivered> got = RunToEnd(source, sink);
