@@ -105,9 +105,10 @@ int RunEvalTraj(int argc, char** argv) {
   app.add_option("--est-format", est_format, "auto|tum|kitti|euroc")
       ->check(CLI::IsMember(kFormats))
       ->capture_default_str();
-  app.add_option("--locmap", locmap_path,
-                 "the estimate is in this localization map's frame: align the map's keyframes "
-                 "to the ground truth (--align se3|yaw) and score the poses through it as they are");
+  app.add_option(
+      "--locmap", locmap_path,
+      "the estimate is in this localization map's frame: align the map's keyframes "
+      "to the ground truth (--align se3|yaw) and score the poses through it as they are");
   app.add_option("--align", align, "se3|sim3|yaw|none")
       ->check(CLI::IsMember({"se3", "sim3", "yaw", "none"}))
       ->capture_default_str();
@@ -128,13 +129,13 @@ int RunEvalTraj(int argc, char** argv) {
 
   eval::TrajectoryEvaluationOptions options;
   options.alignment = eval::AlignmentMethodFromName(align).value();  // checked by CLI11
-  std::optional<eval::Sim3Transform> T_W_G;  // with --locmap
+  std::optional<eval::Sim3Transform> T_W_G;                          // with --locmap
   const eval::AlignmentMethod map_alignment = options.alignment;
   if (!locmap_path.empty()) {
     if (map_alignment != eval::AlignmentMethod::kSe3 &&
         map_alignment != eval::AlignmentMethod::kYaw) {
-      return Fail(kCommand, "--locmap aligns the map rigidly: --align must be se3 or yaw, got " +
-                                align);
+      return Fail(kCommand,
+                  "--locmap aligns the map rigidly: --align must be se3 or yaw, got " + align);
     }
     const core::Expected<loc::LocalizationMap> map = loc::LoadLocalizationMap(locmap_path);
     if (!map.ok()) return Fail(kCommand, map.status().ToString());
@@ -166,8 +167,9 @@ int RunEvalTraj(int argc, char** argv) {
   const eval::Sim3Transform& S = T_W_G ? *T_W_G : r.S_G_E;
   const Eigen::Vector3d& t = S.T_G_E.t();
   std::printf("alignment %s: scale %.9f, rotation %.6f deg, translation [%.6f %.6f %.6f] m\n",
-              T_W_G ? ("map_ground_truth (" + align + " on " + locmap_path + "'s keyframes)").c_str()
-                    : align.c_str(),
+              T_W_G
+                  ? ("map_ground_truth (" + align + " on " + locmap_path + "'s keyframes)").c_str()
+                  : align.c_str(),
               S.scale, core::LogSO3(S.T_G_E.q()).norm() * 180.0 / M_PI, t.x(), t.y(), t.z());
   PrintStatistics("ATE          ", r.ate.stats_m, "m");
   if (r.rpe) {

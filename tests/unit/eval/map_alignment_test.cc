@@ -13,7 +13,8 @@ namespace {
 // A map whose keyframes' estimated poses T_G_I are their true poses T_W_I seen from G, with
 // T_W_G known; the first `with_ground_truth` of them carry the truth, and the others are 5 m off
 // (what they are does not matter: without truth they take no part).
-loc::LocalizationMap MapWithKeyframes(const core::SE3& T_W_G, int keyframes, int with_ground_truth) {
+loc::LocalizationMap MapWithKeyframes(const core::SE3& T_W_G, int keyframes,
+                                      int with_ground_truth) {
   std::vector<loc::LocalizationKeyframe> frames;
   for (int i = 0; i < keyframes; ++i) {
     const double s = 0.2 * i;
@@ -48,15 +49,15 @@ TEST(MapAlignmentTest, RecoversTheMapsFrameFromItsKeyframesGroundTruth) {
 }
 
 TEST(MapAlignmentTest, UsesOnlyTheKeyframesWithGroundTruth) {
-  const auto T_W_G = AlignMapToGroundTruth(MapWithKeyframes(kTrueT_W_G, 40, 25),
-                                           AlignmentMethod::kSe3);
+  const auto T_W_G =
+      AlignMapToGroundTruth(MapWithKeyframes(kTrueT_W_G, 40, 25), AlignmentMethod::kSe3);
   ASSERT_TRUE(T_W_G.ok()) << T_W_G.status().ToString();
   EXPECT_TRUE(testing::PosesNear(T_W_G->T_G_E, kTrueT_W_G, 1e-9, 1e-9));
 }
 
 TEST(MapAlignmentTest, TooFewKeyframesWithGroundTruthIsAnErrorSayingHowMany) {
-  const auto T_W_G = AlignMapToGroundTruth(MapWithKeyframes(kTrueT_W_G, 10, 2),
-                                           AlignmentMethod::kSe3);
+  const auto T_W_G =
+      AlignMapToGroundTruth(MapWithKeyframes(kTrueT_W_G, 10, 2), AlignmentMethod::kSe3);
   ASSERT_FALSE(T_W_G.ok());
   EXPECT_EQ(T_W_G.status().message(),
             "the map's ground-truth alignment needs 3 keyframes with ground truth, the map has 2 "
