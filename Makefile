@@ -14,7 +14,7 @@ DEB_PACKAGES := build-essential cmake pkg-config git \
 # CI builds with -Werror.
 CMAKE_ARGS ?= $(if $(filter true,$(CI)),-DLONGMAP_WERROR=ON,)
 
-.PHONY: deps configure build test demo clean
+.PHONY: deps configure build test test-long demo clean
 
 deps:
 	@missing=""; \
@@ -36,7 +36,12 @@ build: configure
 
 test: deps
 	$(MAKE) build
-	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
+	cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS) -LE long
+
+# Tests labelled "long" (minutes each: longmapd's resident memory over a long replay).
+test-long: deps
+	$(MAKE) build
+	cd $(BUILD_DIR) && ctest --output-on-failure -L long
 
 # Simulate a 4-session city, ingest three sessions, build and summarize the map, replay the fourth
 # through longmapd (tests/demo/run_demo.sh). Outputs and the JSON report land in $(DEMO_DIR).

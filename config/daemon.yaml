@@ -6,6 +6,12 @@
 source: ""
 # Localization map from `longmap export-loc`; "" runs VIO only. --map overrides.
 map: ""
+# Stream the published poses to this EuRoC csv as they go out, for scoring after the run
+# (`longmap eval-traj`; the daemon keeps no poses): map-frame poses here, every VIO (odom) pose in
+# the same name with ".odom" before the extension (poses.csv -> poses.odom.csv). Stamped on the
+# source's clock (replay: the recording's). Written to a temporary, renamed at a clean exit.
+# "" records nothing. --record-poses overrides.
+record_poses: ""
 lock_memory: false       # mlockall at start (needs CAP_IPC_LOCK or LimitMEMLOCK=infinity)
 exit_at_end: true        # replay: stop once the recording is played and every frame handled
 

@@ -111,6 +111,10 @@ core::Status DaemonOptions::Validate() const {
   LONGMAP_RETURN_IF_ERROR(fusion.Validate());
   LONGMAP_REQUIRE(std::isfinite(replay_rate) && replay_rate >= 0.0, "replay_rate",
                   ">= 0 (0 = as fast as the pipeline takes it)", replay_rate);
+  LONGMAP_REQUIRE(replay_loops >= 1, "replay_loops", ">= 1 (1 = play once)", replay_loops);
+  LONGMAP_REQUIRE(replay_loops == 1 || !replay.empty(), "replay_loops",
+                  "1 unless a replay dataset is given (a source config sets replay.loops)",
+                  replay_loops);
   LONGMAP_REQUIRE(source.empty() != replay.empty(), "source",
                   "set (a sensor source config) unless a replay dataset is given",
                   "'" + source + "'");
@@ -144,6 +148,7 @@ core::Expected<DaemonOptions> ParseDaemonOptions(const std::string& yaml,
   core::YamlOptionsReader r(root, source);
   r.Read("source", &o.source);
   r.Read("map", &o.map);
+  r.Read("record_poses", &o.record_poses);
   r.Read("lock_memory", &o.lock_memory);
   r.Read("exit_at_end", &o.exit_at_end);
   {
@@ -214,6 +219,7 @@ core::Expected<DaemonOptions> ParseDaemonOptions(const std::string& yaml,
   const std::string base_dir = std::filesystem::path(source).parent_path().string();
   o.source = Resolve(base_dir, o.source);
   o.map = Resolve(base_dir, o.map);
+  o.record_poses = Resolve(base_dir, o.record_poses);
   return o;
 }
 

@@ -2,8 +2,8 @@
 
 // longmapd's configuration (config/daemon.yaml): one options struct per concern, each field with
 // its default and unit, loaded strictly (core::YamlOptionsReader: an unknown or ill-typed key is
-// an error naming file, line and key). The command line (--map, --replay, --rate) overrides the
-// few fields it names, then Validate() checks the whole.
+// an error naming file, line and key). The command line (--map, --replay, --rate, --loops,
+// --record-poses) overrides the few fields it names, then Validate() checks the whole.
 
 #include <cstdint>
 #include <string>
@@ -115,6 +115,9 @@ struct DaemonOptions {
   std::string replay;        // ASL dataset folder to replay (--replay)
   double replay_rate = 1.0;  // replay speed (--rate); 0 = as fast as the pipeline takes it
   std::string map;           // localization map (--map); "" runs VIO only
+  std::string record_poses;  // stream the published poses to this file (--record-poses; see
+                             // pose_recorder.h: map-frame poses here, odom beside); "" = off
+  int replay_loops = 1;      // --replay: play the dataset this many times (--loops; >= 1)
   bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE) at start (CAP_IPC_LOCK)
   bool exit_at_end = true;   // replay: shut down once the recording is played and drained
   ThreadsOptions threads;

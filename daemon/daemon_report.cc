@@ -5,11 +5,12 @@
 namespace longmap::daemon {
 namespace {
 
-nlohmann::json AteJson(const std::optional<AteSummary>& ate) {
-  if (!ate) return nullptr;
-  return {{"frame", ate->frame},   {"alignment", ate->alignment}, {"poses", ate->poses},
-          {"rmse_m", ate->rmse_m}, {"mean_m", ate->mean_m},       {"median_m", ate->median_m},
-          {"max_m", ate->max_m}};
+nlohmann::json PoseRecordJson(const std::optional<PoseRecordSummary>& record) {
+  if (!record) return nullptr;
+  return {{"path", record->path},           {"odom_path", record->odom_path},
+          {"map_poses", record->map_poses}, {"odom_poses", record->odom_poses},
+          {"dropped", record->dropped},     {"unmapped", record->unmapped},
+          {"error", record->error}};
 }
 
 }  // namespace
@@ -26,8 +27,7 @@ nlohmann::json ToJson(const DaemonReport& r) {
                  {"vio", ToJson(r.vio)},
                  {"output", ToJson(r.output)},
                  {"localization_query", ToJson(r.localization_query)}};
-  j["ate"] = AteJson(r.ate_map);
-  j["ate_odom"] = AteJson(r.ate_odom);
+  j["pose_record"] = PoseRecordJson(r.pose_record);
   j["drops"] = {{"frames", r.frames_dropped},
                 {"imu_batches", r.imu_batches_dropped},
                 {"odometry", r.odometry_dropped},
@@ -50,7 +50,8 @@ nlohmann::json ToJson(const DaemonReport& r) {
                  {"rejected_gate", r.fusion.rejected_gate}};
   j["replay"] = {{"rate", r.replay_rate},
                  {"late_items", r.replay_late_items},
-                 {"max_lateness_ms", r.replay_max_lateness_ms}};
+                 {"max_lateness_ms", r.replay_max_lateness_ms},
+                 {"loops", r.replay_loops}};
   j["duration_s"] = r.duration_s;
   j["exit_reason"] = r.exit_reason;
   j["ready_s"] = r.ready_s;

@@ -11,11 +11,23 @@
 //   latency_ms         frame publication -> DDS pose publication {count p50 p90 p99 max mean}
 //   stages             the same per stage: driver_to_vio (queueing), vio (tracking + estimator),
 //                      output (odometry -> DDS write), localization_query (BRISK + query)
-//   ate                ATE of the published poses against the dataset's ground truth, when present
+//   pose_record        with --record-poses: the two pose files and what went into them
+//                      {path, odom_path, map_poses, odom_poses, dropped, unmapped, error}; null
+//                      without
 //   ready_s            process start -> READY=1 (map loaded, pipeline up, sensors streaming)
 //   map_load_s         loading and validating the localization map at start
 //   peak_rss_mb        the process's peak resident memory (the mapped map's resident pages count)
-//   ...                plus counters of every queue, the fusion, VIO and the replay.
+//   ...                plus counters of every queue, the fusion, VIO and the replay (replay.loops:
+//                      loops of a looped replay begun).
+//
+// No accuracy. The daemon keeps no poses and no ground truth (DESIGN.md, Engines): a run is
+// scored after the fact from its recorded poses, against the dataset's ground truth, e.g.
+//   longmapd ... --replay DATASET --map MAP.loc --record-poses run.csv
+//   GT=DATASET/mav0/state_groundtruth_estimate0/data.csv
+//   longmap eval-traj --gt $GT --est run.csv --locmap MAP.loc   # map frame, through the map's
+//                                                               # ground-truth alignment
+//   longmap eval-traj --gt $GT --est run.odom.csv               # VIO poses, SE(3)-aligned
+// (what the report's "ate" and "ate_odom" of earlier versions gave).
 
 #include <optional>
 #include <string>
@@ -28,15 +40,14 @@
 
 namespace longmap::daemon {
 
-struct AteSummary {
-  std::string frame;      // "map" (localized poses) or "odom" (VIO poses)
-  std::string alignment;  // "se3": rigid alignment onto the ground truth first;
-                          // "map_ground_truth": as published, through the map's T_W_G
-  size_t poses = 0;
-  double rmse_m = 0.0;
-  double mean_m = 0.0;
-  double median_m = 0.0;
-  double max_m = 0.0;
+struct PoseRecordSummary {
+  std::string path;       // map-frame poses
+  std::string odom_path;  // VIO poses
+  uint64_t map_poses = 0;
+  uint64_t odom_poses = 0;
+  uint64_t dropped = 0;   // the recorder's ring was full: not written
+  uint64_t unmapped = 0;  // no source time for the stamp: not written
+  std::string error;      // why the files were not written, "" when they were
 };
 
 struct DaemonReport {
@@ -63,12 +74,12 @@ struct DaemonReport {
   LatencySummary vio;
   LatencySummary output;
   LatencySummary localization_query;
-  std::optional<AteSummary> ate_map;
-  std::optional<AteSummary> ate_odom;
+  std::optional<PoseRecordSummary> pose_record;
   double duration_s = 0.0;
   double replay_rate = 0.0;  // negative for a live source
   uint64_t replay_late_items = 0;
   double replay_max_lateness_ms = 0.0;
+  int replay_loops = 0;     // loops begun (0 for a live source)
   std::string exit_reason;  // "end_of_replay", "sigterm", "error: ..."
   double ready_s = 0.0;     // 0 when never ready
   double map_load_s = 0.0;  // 0 without a map

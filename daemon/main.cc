@@ -3,11 +3,12 @@
 // Cyclone DDS, and speaks systemd's notify protocol.
 //
 //   longmapd --config config/daemon.yaml [--map MAP.loc] [--replay DATASET] [--rate R]
-//            [--report FILE.json]
+//            [--loops N] [--record-poses FILE.csv] [--report FILE.json]
 //
 // Signals: SIGTERM / SIGINT stop cleanly (STOPPING=1, report written); SIGHUP reloads the map
 // from the same path (the old one stays when the new one fails to load or validate).
-// Exit codes: 0 clean stop, 1 bad configuration or input, 2 RouDi not reachable, 3 runtime error.
+// Exit codes: 0 clean stop, 1 bad configuration or input, 2 RouDi not reachable, 3 runtime error
+// (including a report or pose recording that could not be written).
 
 #include <signal.h>
 
@@ -23,6 +24,7 @@
 #include "daemon/notifier.h"
 #include "daemon/pipeline.h"
 #include "daemon/thread_setup.h"
+#include "shared/core/atomic_file.h"
 #include "shared/core/log.h"
 #include "shared/core/resource_usage.h"
 #include "shared/core/time.h"
@@ -63,6 +65,8 @@ int Run(int argc, char** argv) {
   std::string map_path;
   std::string replay_path;
   std::optional<double> rate;
+  std::optional<int> loops;
+  std::string record_poses;
   std::string report_path;
   std::string log_level = "info";
   uint64_t stall_after_frames = 0;
@@ -70,6 +74,10 @@ int Run(int argc, char** argv) {
   app.add_option("--map", map_path, "localization map (longmap export-loc); overrides 'map'");
   app.add_option("--replay", replay_path, "replay this ASL dataset instead of the source config");
   app.add_option("--rate", rate, "replay speed: 1 = real time, 0 = as fast as the pipeline takes");
+  app.add_option("--loops", loops, "replay: play the dataset N times, time shifted to increase");
+  app.add_option("--record-poses", record_poses,
+                 "stream the published poses to this EuRoC csv (map frame; odom poses to the "
+                 "same name with .odom before the extension); overrides 'record_poses'");
   app.add_option("--report", report_path, "write the run's JSON report here on exit");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
@@ -92,7 +100,16 @@ int Run(int argc, char** argv) {
     options.source.clear();
   }
   if (rate) options.replay_rate = *rate;
+  if (loops) options.replay_loops = *loops;
+  if (!record_poses.empty()) options.record_poses = record_poses;
   if (core::Status s = options.Validate(); !s.ok()) return Fail(config_path + ": " + s.message());
+
+  if (!report_path.empty()) {
+    // A report is written atomically at exit; a daemon killed while writing one left a temporary.
+    if (auto removed = core::RemoveStaleTemporaries(report_path); !removed.ok()) {
+      LONGMAP_LOG_WARN("{}", removed.status().ToString());
+    }
+  }
 
   Notifier notifier;
   if (options.lock_memory) {
@@ -161,6 +178,7 @@ int Run(int argc, char** argv) {
   if (!report_path.empty()) {
     if (core::Status s = WriteReport(report_path, report); !s.ok()) return Fail(s.ToString(), 3);
   }
+  if (!pipeline->recording_status().ok()) return Fail(pipeline->recording_status().ToString(), 3);
   LONGMAP_LOG_INFO(
       "{} frames in, {} processed, {} dropped, {} poses, localized {:.1f}%, latency "
       "p50 {:.2f} ms p99 {:.2f} ms",

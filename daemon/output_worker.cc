@@ -17,8 +17,9 @@ core::SE3 PoseFrom(const double* q, const double* p) {
 
 core::Expected<std::unique_ptr<OutputWorker>> OutputWorker::Create(const DaemonOptions& options,
                                                                    PipelineStats* stats,
-                                                                   Notifier* notifier) {
-  std::unique_ptr<OutputWorker> w(new OutputWorker(options, stats, notifier));
+                                                                   Notifier* notifier,
+                                                                   PoseRecorder* recorder) {
+  std::unique_ptr<OutputWorker> w(new OutputWorker(options, stats, notifier, recorder));
   LONGMAP_ASSIGN_OR_RETURN(w->participant_, dds::Participant::Create(options.dds.domain));
   const int depth = options.dds.history_depth;
   LONGMAP_ASSIGN_OR_RETURN(w->pose_writer_,
@@ -33,10 +34,12 @@ core::Expected<std::unique_ptr<OutputWorker>> OutputWorker::Create(const DaemonO
   return w;
 }
 
-OutputWorker::OutputWorker(const DaemonOptions& options, PipelineStats* stats, Notifier* notifier)
+OutputWorker::OutputWorker(const DaemonOptions& options, PipelineStats* stats, Notifier* notifier,
+                           PoseRecorder* recorder)
     : options_(options),
       stats_(stats),
       notifier_(notifier),
+      recorder_(recorder),
       odometry_(Service(options.topics.iceoryx_service, kOdometryInstance),
                 MakeSubscriberOptions(options.queues.odometry, false)),
       localization_(Service(options.topics.iceoryx_service, kLocalizationInstance),
@@ -47,8 +50,6 @@ OutputWorker::OutputWorker(const DaemonOptions& options, PipelineStats* stats, N
   };
   waitset_.attachState(odometry_, iox::popo::SubscriberState::HAS_DATA).or_else(attach_failed);
   waitset_.attachState(localization_, iox::popo::SubscriberState::HAS_DATA).or_else(attach_failed);
-  map_poses_.source_format = io::TrajectoryFormat::kEuroc;
-  odom_poses_.source_format = io::TrajectoryFormat::kEuroc;
   stats_->last_odometry_ns.store(NowNs(), std::memory_order_relaxed);
 }
 
@@ -146,12 +147,10 @@ void OutputWorker::HandleOdometry(const OdometryMsg& msg) {
     if (ever_localized_) {
       stats_->poses_after_first_localization.fetch_add(1, std::memory_order_relaxed);
       if (localized) stats_->poses_localized.fetch_add(1, std::memory_order_relaxed);
-      map_poses_.poses.push_back({msg.t_ns, T_G_I, std::nullopt, std::nullopt, std::nullopt});
     }
     stats_->end_to_end.Add(core::NsToMilliseconds(written_ns - msg.frame_published_ns));
     stats_->output.Add(core::NsToMilliseconds(written_ns - msg.vio_done_ns));
   }
-  odom_poses_.poses.push_back({msg.t_ns, T_M_I, std::nullopt, std::nullopt, std::nullopt});
 
   // Odometry after the pose: the pose is the latency-critical one.
   dds::OdometryData odom;
@@ -173,6 +172,12 @@ void OutputWorker::HandleOdometry(const OdometryMsg& msg) {
   }
   const core::Status odom_written = odom_writer_->Write(odom);
   if (!odom_written.ok()) LONGMAP_LOG_WARN("{}", odom_written.ToString());
+
+  // Recorded last: both DDS writes are the latency-critical part.
+  if (recorder_ != nullptr) {
+    if (ever_localized_ && written.ok()) recorder_->Record(PoseFrame::kMap, msg.t_ns, T_G_I);
+    recorder_->Record(PoseFrame::kOdom, msg.t_ns, T_M_I);
+  }
 }
 
 void OutputWorker::PublishStatus(int64_t now_ns) {

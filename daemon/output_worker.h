@@ -4,7 +4,9 @@
 // on DDS (frame "map"; frame "odom" with the VIO pose until the first localization), the
 // odometry on the odom topic, and a status a few times a second. Localization results update
 // T_G_M through TGmFusion (gated), whenever they come: the pose stream never waits for them.
-// The systemd watchdog is fed from this loop, only while the pipeline makes progress.
+// The systemd watchdog is fed from this loop, only while the pipeline makes progress. With a
+// PoseRecorder (--record-poses) each published pose is also handed to it (a copy into its ring;
+// the recorder's thread writes it): the worker itself keeps no poses.
 
 #include <atomic>
 #include <memory>
@@ -18,34 +20,33 @@
 #include "daemon/dds/dds_io.h"
 #include "daemon/notifier.h"
 #include "daemon/pipeline_stats.h"
+#include "daemon/pose_recorder.h"
 #include "daemon/sequence_tracker.h"
 #include "daemon/t_g_m_fusion.h"
 #include "daemon/topics.h"
-#include "shared/io/trajectory.h"
 
 namespace longmap::daemon {
 
 class OutputWorker {
  public:
+  // `recorder` (not owned, may be null) must outlive Run.
   static core::Expected<std::unique_ptr<OutputWorker>> Create(const DaemonOptions& options,
                                                               PipelineStats* stats,
-                                                              Notifier* notifier);
+                                                              Notifier* notifier,
+                                                              PoseRecorder* recorder);
 
   void Run(const std::atomic<bool>& stop);
   bool Matched() const;
   // Everything VIO published has been handled.
   bool Idle() const { return !odometry_.hasData() && !localization_.hasData(); }
 
-  // The published poses (stamps on the host clock): map-frame poses while localized, and every
-  // VIO pose in the odom frame. Only after Run returned.
-  const io::Trajectory& map_poses() const { return map_poses_; }
-  const io::Trajectory& odom_poses() const { return odom_poses_; }
   FusionCounters fusion_counters() const;
   // Forget T_G_M (after a map reload into another frame G); thread-safe.
   void RequestFusionReset() { reset_fusion_.store(true, std::memory_order_release); }
 
  private:
-  OutputWorker(const DaemonOptions& options, PipelineStats* stats, Notifier* notifier);
+  OutputWorker(const DaemonOptions& options, PipelineStats* stats, Notifier* notifier,
+               PoseRecorder* recorder);
   void HandleLocalization(const LocalizationMsg& msg);
   void HandleOdometry(const OdometryMsg& msg);
   void PublishStatus(int64_t now_ns);
@@ -54,6 +55,7 @@ class OutputWorker {
   DaemonOptions options_;
   PipelineStats* stats_;
   Notifier* notifier_;
+  PoseRecorder* recorder_;
   iox::popo::Subscriber<OdometryMsg> odometry_;
   iox::popo::Subscriber<LocalizationMsg> localization_;
   iox::popo::WaitSet<> waitset_;
@@ -71,8 +73,6 @@ class OutputWorker {
   uint8_t last_vio_status_ = 0;
   int64_t last_status_ns_ = 0;
   int64_t last_watchdog_ns_ = 0;
-  io::Trajectory map_poses_;
-  io::Trajectory odom_poses_;
 };
 
 }  // namespace longmap::daemon

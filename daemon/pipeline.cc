@@ -10,7 +10,6 @@
 #include "daemon/vio_worker.h"
 #include "drivers/replay/asl_replay_data.h"
 #include "shared/core/log.h"
-#include "shared/eval/trajectory_evaluation.h"
 
 namespace longmap::daemon {
 namespace {
@@ -29,9 +28,9 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
   if (!options.replay.empty()) {
     LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<drivers::replay::AslReplayData> data,
                              drivers::replay::AslReplayData::Open(options.replay));
-    p->ground_truth_ = data->dataset().ground_truth();
     drivers::replay::ReplayOptions replay;
     replay.rate = options.replay_rate;
+    replay.loops = options.replay_loops;
     replay.restamp_to_host = true;  // latency is measured on the host clock
     LONGMAP_RETURN_IF_ERROR(replay.Validate());
     p->replay_ = std::make_unique<drivers::replay::ReplaySource>(std::move(data), replay);
@@ -46,8 +45,6 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
     p->replay_ = nullptr;
     p->rig_ = p->opened_->rig();
     p->block_ = p->opened_->paced_by_sink();
-    // The simulator knows its ground truth, so a sim-driven run is scored like a replay.
-    if (p->opened_->sim() != nullptr) p->ground_truth_ = p->opened_->sim()->frames().ground_truth();
   }
   if (p->rig_.cameras.size() > static_cast<size_t>(kMaxCameras)) {
     LONGMAP_LOG_WARN("the rig has {} cameras; longmapd uses the first {}", p->rig_.cameras.size(),
@@ -58,14 +55,32 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
                    p->replay_ ? p->replay_->data().Describe() : p->opened_->Describe(),
                    p->rig_.cameras.size(), p->block_ ? ", paced by the pipeline" : "");
 
+  if (!options.record_poses.empty()) {
+    // A recording or a simulated session has a clock of its own (its ground truth's); live
+    // sensors have only the host's.
+    SourceTimeFn source_time;
+    if (p->replay_) {
+      source_time = [replay = p->replay_.get()](core::TimeNs t) {
+        return replay->RecordingTimeNs(t);
+      };
+    } else if (p->opened_->replay() != nullptr || p->opened_->sim() != nullptr) {
+      source_time = [opened = p->opened_.get()](core::TimeNs t) { return opened->SourceTimeNs(t); };
+    }
+    LONGMAP_ASSIGN_OR_RETURN(
+        p->recorder_,
+        PoseRecorder::Create(options.record_poses, std::move(source_time), p->rig_.time_offset_ns));
+    LONGMAP_LOG_INFO("recording poses to {} and {}", p->recorder_->path(),
+                     p->recorder_->odom_path());
+  }
+
   // Subscribers before publishers, so no sample goes out unmatched.
-  LONGMAP_ASSIGN_OR_RETURN(p->output_, OutputWorker::Create(options, &p->stats_, notifier));
+  LONGMAP_ASSIGN_OR_RETURN(p->output_,
+                           OutputWorker::Create(options, &p->stats_, notifier, p->recorder_.get()));
   if (map && options.localization.rate_hz > 0.0) {
     LocalizationStage::Options stage;
     stage.min_keypoints = options.localization.min_keypoints;
     LONGMAP_ASSIGN_OR_RETURN(p->localization_stage_,
                              LocalizationStage::Create(p->rig_, stage, nullptr));
-    p->T_W_G_ground_truth_ = map->T_W_G_ground_truth;
     LONGMAP_ASSIGN_OR_RETURN(const uint32_t generation,
                              p->localization_stage_->Install(std::move(*map)));
     p->stats_.map_generation.store(generation);
@@ -155,6 +170,14 @@ void Pipeline::Stop() {
   stop_output_.store(true);
   if (output_thread_.joinable()) output_thread_.join();
   stop_ns_ = NowNs();
+  if (recorder_) {
+    recording_status_ = recorder_->Finish();
+    if (recording_status_.ok()) {
+      LONGMAP_LOG_INFO("poses recorded to {} and {}", recorder_->path(), recorder_->odom_path());
+    } else {
+      LONGMAP_LOG_ERROR("{}", recording_status_.ToString());
+    }
+  }
 }
 
 DaemonReport Pipeline::Report(const std::string& exit_reason) const {
@@ -191,56 +214,23 @@ DaemonReport Pipeline::Report(const std::string& exit_reason) const {
     const drivers::replay::ReplayTiming timing = replay_->timing();
     r.replay_late_items = timing.late;
     r.replay_max_lateness_ms = core::NsToMilliseconds(timing.max_lateness_ns);
+    r.replay_loops = replay_->loops_started();
   } else {
     r.replay_rate = -1.0;
   }
-  if (ground_truth_ && stopped_) {
-    const SourceTimeFn source_time = [this](core::TimeNs stamp_ns) {
-      return replay_ ? replay_->RecordingTimeNs(stamp_ns) : opened_->SourceTimeNs(stamp_ns);
-    };
-    r.ate_map = ComputeAte(*ground_truth_, output_->map_poses(), source_time, rig_.time_offset_ns,
-                           "map", T_W_G_ground_truth_);
-    r.ate_odom =
-        ComputeAte(*ground_truth_, output_->odom_poses(), source_time, rig_.time_offset_ns, "odom");
+  if (recorder_) {
+    const PoseRecorderCounters counters = recorder_->counters();
+    PoseRecordSummary record;
+    record.path = recorder_->path();
+    record.odom_path = recorder_->odom_path();
+    record.map_poses = counters.map_poses;
+    record.odom_poses = counters.odom_poses;
+    record.dropped = counters.dropped;
+    record.unmapped = counters.unmapped;
+    record.error = recording_status_.ok() ? "" : recording_status_.ToString();
+    r.pose_record = record;
   }
   return r;
-}
-
-std::optional<AteSummary> ComputeAte(const io::Trajectory& ground_truth,
-                                     const io::Trajectory& estimate,
-                                     const SourceTimeFn& source_time,
-                                     core::TimeNs time_offset_ns, const std::string& frame,
-                                     const std::optional<core::SE3>& T_W_E) {
-  if (estimate.poses.size() < 3) return std::nullopt;
-  // Pose stamps are camera stamps on the host clock plus the rig offset; the ground truth is on
-  // the source's IMU clock: t_src_imu = SourceTime(t - offset) + offset.
-  io::Trajectory est;
-  est.source_format = io::TrajectoryFormat::kEuroc;
-  for (const io::StampedPose& p : estimate.poses) {
-    const std::optional<core::TimeNs> t = source_time(p.t_ns - time_offset_ns);
-    if (!t) continue;
-    io::StampedPose q = p;
-    q.t_ns = *t + time_offset_ns;
-    if (T_W_E) q.T_W_B = *T_W_E * p.T_W_B;
-    est.poses.push_back(q);
-  }
-  eval::TrajectoryEvaluationOptions options;
-  options.association = eval::AssociationMethod::kTimestamp;
-  options.alignment = T_W_E ? eval::AlignmentMethod::kNone : eval::AlignmentMethod::kSe3;
-  auto evaluation = eval::EvaluateTrajectory(ground_truth, est, options);
-  if (!evaluation.ok()) {
-    LONGMAP_LOG_WARN("ATE ({} frame): {}", frame, evaluation.status().ToString());
-    return std::nullopt;
-  }
-  AteSummary s;
-  s.frame = frame;
-  s.alignment = T_W_E ? "map_ground_truth" : "se3";
-  s.poses = evaluation->ate.stats_m.count;
-  s.rmse_m = evaluation->ate.stats_m.rmse;
-  s.mean_m = evaluation->ate.stats_m.mean;
-  s.median_m = evaluation->ate.stats_m.median;
-  s.max_m = evaluation->ate.stats_m.max;
-  return s;
 }
 
 }  // namespace longmap::daemon

@@ -5,8 +5,10 @@
 //                                   \--keyframe_features--> localization --localization--/
 // every arrow an iceoryx topic (topics.h). The Pipeline owns the source, the three worker threads
 // and the counters, starts them in dependency order (subscribers matched before the source
-// publishes), stops them in reverse, and assembles the report. Iceoryx's runtime must be up
-// (ipc.h) before Create.
+// publishes), stops them in reverse, and assembles the report. With record_poses it also owns the
+// PoseRecorder that streams the published poses to file, stamped on the source's clock; it keeps
+// no poses and no ground truth itself (scoring is `longmap eval-traj`'s, after the run).
+// Iceoryx's runtime must be up (ipc.h) before Create.
 
 #include <atomic>
 #include <functional>
@@ -19,8 +21,8 @@
 #include "daemon/localization_stage.h"
 #include "daemon/notifier.h"
 #include "daemon/pipeline_stats.h"
+#include "daemon/pose_recorder.h"
 #include "drivers/replay/source_config.h"
-#include "shared/io/trajectory.h"
 
 namespace longmap::daemon {
 
@@ -53,10 +55,13 @@ class Pipeline {
   bool has_localization() const { return localization_ != nullptr; }
   // Test hook: VIO stops taking frames after this many.
   void StallVioAfterFrames(uint64_t frames);
-  // Stops the source, drains briefly, joins the workers. Idempotent.
+  // Stops the source, drains briefly, joins the workers, then finishes the pose recording (its
+  // files renamed into place). Idempotent.
   void Stop();
   // After Stop.
   DaemonReport Report(const std::string& exit_reason) const;
+  // After Stop: whether the pose files were written and renamed (Ok without record_poses).
+  const core::Status& recording_status() const { return recording_status_; }
 
   const sensors::Rig& rig() const { return rig_; }
   const PipelineStats& stats() const { return stats_; }
@@ -70,11 +75,11 @@ class Pipeline {
   PipelineStats stats_;
   std::unique_ptr<drivers::replay::OpenedSource> opened_;  // a source config
   std::unique_ptr<drivers::replay::ReplaySource> replay_;  // --replay
-  std::optional<io::Trajectory> ground_truth_;
-  std::optional<core::SE3> T_W_G_ground_truth_;  // of the map loaded at start (evaluation only)
   drivers::SensorSource* source_ = nullptr;
   sensors::Rig rig_;
   bool block_ = false;
+  std::unique_ptr<PoseRecorder> recorder_;  // after the source: its clock maps the stamps
+  core::Status recording_status_;
   std::unique_ptr<SensorPublisher> sensor_;
   std::unique_ptr<VioWorker> vio_;
   std::unique_ptr<LocalizationStage> localization_stage_;
@@ -91,18 +96,5 @@ class Pipeline {
   int64_t start_ns_ = 0;
   int64_t stop_ns_ = 0;
 };
-
-// A delivered host stamp -> the source's own time (the clock of its ground truth), or nullopt.
-using SourceTimeFn = std::function<std::optional<core::TimeNs>(core::TimeNs)>;
-
-// The ATE of `estimate` (stamps on the IMU clock of the source's host time line) against the
-// source's ground truth, after mapping stamps back to the source's time. With T_W_E (the estimate's
-// frame in the ground-truth world, known from the map) the poses are scored as published;
-// without it they are SE(3)-aligned first.
-std::optional<AteSummary> ComputeAte(const io::Trajectory& ground_truth,
-                                     const io::Trajectory& estimate,
-                                     const SourceTimeFn& source_time,
-                                     core::TimeNs time_offset_ns, const std::string& frame,
-                                     const std::optional<core::SE3>& T_W_E = std::nullopt);
 
 }  // namespace longmap::daemon

@@ -2,7 +2,8 @@
 # The end-to-end demo behind `make demo`: simulate a small city walked in four sessions (the last
 # one "months later", with changed appearance), ingest three of them, build and summarize one
 # multi-session map, export the localization map, then run longmapd replaying the fourth session
-# at real time against it (with its own RouDi) while `longmap echo` listens on DDS, and print a
+# at real time against it (with its own RouDi) while `longmap echo` listens on DDS, score the
+# poses longmapd recorded (--record-poses) with `longmap eval-traj` after the run, and print a
 # short report. Every process it starts is stopped on exit, whatever happens.
 #
 # Usage: tests/demo/run_demo.sh BUILD_DIR OUT_DIR
@@ -78,8 +79,18 @@ for _ in $(seq 50); do grep -q "RouDi is ready" "$roudi_log" && break; sleep 0.1
 echo_pid=$!
 pids+=($echo_pid)
 "$bin/longmapd" --config "$src/config/daemon.yaml" --map "$out/demo.locmap" \
-  --replay "$out/sim/session_03" --rate 1.0 --report "$out/report.json" 2> "$out/longmapd.log"
+  --replay "$out/sim/session_03" --rate 1.0 --report "$out/report.json" \
+  --record-poses "$out/poses.csv" 2> "$out/longmapd.log"
 wait "$echo_pid" || true
+
+step "scoring the recorded poses against the ground truth (longmap eval-traj)"
+gt="$out/sim/session_03/mav0/state_groundtruth_estimate0/data.csv"
+# Map-frame poses through the map's own ground-truth alignment; VIO poses SE(3)-aligned. A run
+# that never localized has no map-frame pose to score.
+"$bin/longmap" eval-traj --gt "$gt" --est "$out/poses.csv" --locmap "$out/demo.locmap" --json \
+  > "$out/eval_map.json" 2> "$out/eval_map.log" || echo '{}' > "$out/eval_map.json"
+"$bin/longmap" eval-traj --gt "$gt" --est "$out/poses.odom.csv" --align se3 --json \
+  > "$out/eval_odom.json" 2> "$out/eval_odom.log" || echo '{}' > "$out/eval_odom.json"
 
 report="$out/report.json"  # pretty-printed: read it whole
 report_field() { jq -r "$1 | $round3" "$report"; }
@@ -94,8 +105,9 @@ printf '  replay of session_03 (appearance change %s):\n' "$appearance"
 printf '    per-frame localization: recall %s, false positives %s, median error %s m\n' \
   "$(json_field "$out/localize.json" .recall)" "$(json_field "$out/localize.json" .false_positives)" \
   "$(json_field "$out/localize.json" .median_position_error_m)"
-printf '    longmapd: localized fraction %s, ATE of the map-frame poses %s m\n' \
-  "$(report_field .localized_fraction)" "$(report_field '.ate.rmse_m // "n/a"')"
+printf '    longmapd: localized fraction %s, ATE of the map-frame poses %s m (VIO alone: %s m)\n' \
+  "$(report_field .localized_fraction)" "$(json_field "$out/eval_map.json" '.ate_rmse_m // "n/a"')" \
+  "$(json_field "$out/eval_odom.json" '.ate_rmse_m // "n/a"')"
 printf '    latency frame -> pose p50 %s ms, p99 %s ms; frames dropped %s of %s\n' \
   "$(report_field .latency_ms.p50)" "$(report_field .latency_ms.p99)" \
   "$(report_field .frames_dropped)" "$(report_field .frames_in)"

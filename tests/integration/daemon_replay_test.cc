@@ -1,12 +1,12 @@
 // longmapd end to end: a real iox-roudi (its own; the ctest RESOURCE_LOCK "iceoryx" keeps other
 // RouDi users away), a simulated session replayed by `longmapd --replay`, `longmap echo --json`
-// as the external DDS subscriber, and a NOTIFY_SOCKET stand-in in place of systemd. Timing is
-// printed, never asserted.
+// as the external DDS subscriber, and a NOTIFY_SOCKET stand-in in place of systemd. Accuracy is
+// scored after the run, as a user would: `longmap eval-traj` on the poses the daemon recorded
+// (--record-poses) against the dataset's ground truth. Timing is printed, never asserted.
 
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/un.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -16,7 +16,6 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,84 +23,22 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/integration/daemon_test_support.h"
+
 namespace longmap {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using daemon_testing::BinDir;
+using daemon_testing::Child;
+using daemon_testing::LastJsonLine;
+using daemon_testing::ReadFile;
+using daemon_testing::Spawn;
 
 constexpr int kDomain = 23;  // DDS domain of these tests: never crosses another test's traffic
 // 1 s: pings every 0.5 s, so scheduling noise on a loaded 2-core machine never makes a gap.
 constexpr int kWatchdogUsec = 1000000;
-
-std::string BinDir() {
-  const char* dir = std::getenv("LONGMAP_BIN_DIR");
-  return dir != nullptr ? dir : "";
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// A child process with its stdout and stderr in files.
-struct Child {
-  pid_t pid = -1;
-  std::string out_path;
-  std::string err_path;
-
-  // Waits up to timeout_s; on timeout kills it and returns -1.
-  int Wait(double timeout_s) {
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-    while (Clock::now() < deadline) {
-      int status = 0;
-      const pid_t r = waitpid(pid, &status, WNOHANG);
-      if (r == pid) {
-        pid = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, nullptr, 0);
-    pid = -1;
-    return -1;
-  }
-  std::string out() const { return ReadFile(out_path); }
-  std::string err() const { return ReadFile(err_path); }
-};
-
-Child Spawn(const std::vector<std::string>& args, const std::vector<std::string>& env,
-            const std::string& log_prefix) {
-  Child child;
-  child.out_path = log_prefix + ".out";
-  child.err_path = log_prefix + ".err";
-  child.pid = fork();
-  if (child.pid == 0) {
-    std::freopen(child.out_path.c_str(), "w", stdout);
-    std::freopen(child.err_path.c_str(), "w", stderr);
-    for (const std::string& e : env) putenv(const_cast<char*>(e.c_str()));
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return child;
-}
-
-// RouDi answers on /tmp/roudi (a stale socket file from a killed one does not).
-bool RoudiListening() {
-  const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
-  sockaddr_un a{};
-  a.sun_family = AF_UNIX;
-  std::snprintf(a.sun_path, sizeof(a.sun_path), "/tmp/roudi");
-  const bool ok = connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0;
-  close(fd);
-  return ok;
-}
 
 // The systemd side of sd_notify: a unix datagram socket that records what arrives, and when.
 class NotifySocket {
@@ -201,38 +138,19 @@ class DaemonReplayTest : public ::testing::Test {
     dir_ =
         new fs::path(fs::temp_directory_path() / ("longmap_daemon_it_" + std::to_string(getpid())));
     fs::create_directories(*dir_);
-    // Two short stereo sessions of one route through the simulated city, rendered once per build
-    // tree (the simulator is deterministic) and shared by every case of this suite: session 0
-    // is replayed, or mapped and session 1 localized against it.
-    const fs::path data = fs::path(LONGMAP_TEST_DATA_DIR) / "daemon_city2_8s";
-    if (!fs::exists(data / "sim_complete")) {
-      fs::remove_all(data);
-      fs::create_directories(data);
-      const std::string sim = BinDir() + "/longmap sim city --out " + (data / "city").string() +
-                              " --sessions 2 --route shared --duration-s 8 --seed 5 > " +
-                              (data / "sim.log").string() + " 2>&1";
-      ASSERT_EQ(std::system(sim.c_str()), 0) << ReadFile((data / "sim.log").string());
-      std::ofstream(data / "sim_complete") << "ok\n";
-    }
-    data_ = new std::string(data.string());
-    // The test's RouDi, with the daemon's pools.
-    roudi_ = new Child(Spawn({"/usr/bin/iox-roudi", "-c",
-                              std::string(LONGMAP_SOURCE_DIR) + "/config/roudi.toml", "-m", "off"},
-                             {}, (*dir_ / "roudi").string()));
-    for (int i = 0; i < 200 && !RoudiListening(); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    }
-    ASSERT_TRUE(RoudiListening()) << "iox-roudi did not start: " << roudi_->err();
+    // Session 0 is replayed, or mapped and session 1 localized against it.
+    std::string error;
+    data_ = new std::string(daemon_testing::CitySessions(&error));
+    ASSERT_FALSE(data_->empty()) << error;
+    roudi_ = new Child(daemon_testing::StartRoudi((*dir_ / "roudi").string()));
+    ASSERT_GT(roudi_->pid, 0) << "iox-roudi did not start: " << roudi_->err();
     std::ofstream config(*dir_ / "daemon.yaml");
     // 16 frames (0.8 s) of queue absorb VIO's initialization; sustained, VIO must keep up.
     config << "dds: {domain: " << kDomain << "}\nroudi: {wait_timeout_s: 3.0}\n"
            << "queues: {frames: 16}\n";
   }
   static void TearDownTestSuite() {
-    if (roudi_ != nullptr && roudi_->pid > 0) {
-      kill(roudi_->pid, SIGTERM);  // RouDi removes its files on SIGTERM
-      roudi_->Wait(10.0);
-    }
+    daemon_testing::StopRoudi(roudi_);
     delete roudi_;
     fs::remove_all(*dir_);
     delete dir_;
@@ -248,22 +166,30 @@ class DaemonReplayTest : public ::testing::Test {
   }
   static std::string Path(const std::string& name) { return (*dir_ / name).string(); }
   static std::string Session() { return *data_ + "/city/session_00"; }
+  static std::string GroundTruth(const std::string& session) {
+    return session + "/mav0/state_groundtruth_estimate0/data.csv";
+  }
+
+  // `longmap eval-traj ARGS --json`: its JSON line (null when it failed, with its stderr
+  // recorded as a test failure).
+  static nlohmann::json EvalTraj(const std::string& args, const std::string& name) {
+    const std::string out = Path(name + ".out");
+    const std::string err = Path(name + ".err");
+    const std::string command =
+        BinDir() + "/longmap eval-traj " + args + " --json > " + out + " 2> " + err;
+    if (std::system(command.c_str()) != 0) {
+      ADD_FAILURE() << command << ":\n" << ReadFile(err);
+      return nullptr;
+    }
+    std::printf("longmap eval-traj %s:\n%s", args.c_str(), ReadFile(out).c_str());
+    return LastJsonLine(ReadFile(out));
+  }
 
   Child StartEcho(const std::string& name, double timeout_s) {
     return Spawn({BinDir() + "/longmap", "echo", "--topic", "rt/longmap/pose", "--domain",
                   std::to_string(kDomain), "--timeout-s", std::to_string(timeout_s), "--wait-s",
                   "60", "--json", "--quiet"},
                  {CycloneUri()}, Path(name));
-  }
-
-  static nlohmann::json LastJsonLine(const std::string& out) {
-    std::istringstream in(out);
-    std::string line;
-    std::string last;
-    while (std::getline(in, line)) {
-      if (!line.empty() && line[0] == '{') last = line;
-    }
-    return last.empty() ? nlohmann::json() : nlohmann::json::parse(last);
   }
 
   static fs::path* dir_;
@@ -279,7 +205,8 @@ TEST_F(DaemonReplayTest, RealTimeReplayPublishesEveryFramesPoseWithoutDrops) {
   Child echo = StartEcho("echo_1", /*timeout_s=*/4.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the subscriber is up first
   Child daemon = Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--replay",
-                        Session(), "--rate", "1.0", "--report", Path("report_1.json")},
+                        Session(), "--rate", "1.0", "--report", Path("report_1.json"),
+                        "--record-poses", Path("poses_1.csv")},
                        DaemonEnv(notify), Path("daemon_1"));
   ASSERT_EQ(daemon.Wait(/*timeout_s=*/60.0), 0) << daemon.err();
   ASSERT_EQ(echo.Wait(30.0), 0) << echo.err();
@@ -298,9 +225,25 @@ TEST_F(DaemonReplayTest, RealTimeReplayPublishesEveryFramesPoseWithoutDrops) {
   // Every pose written reached the external subscriber (reliable QoS, loopback).
   EXPECT_EQ(received["received"], report["poses_published"]);
   EXPECT_EQ(received["frame_id"], "odom");  // no map: VIO poses in the odom frame
-  ASSERT_TRUE(report["ate_odom"].is_object()) << "no ATE against the ground truth";
+  // Every tracked VIO pose was recorded, none in the map frame (never localized), and the files
+  // are in place after the clean exit.
+  const nlohmann::json& record = report["pose_record"];
+  ASSERT_TRUE(record.is_object()) << report.dump();
+  EXPECT_EQ(record["error"], "");
+  EXPECT_EQ(record["dropped"], 0);
+  EXPECT_EQ(record["unmapped"], 0);
+  EXPECT_EQ(record["map_poses"], 0);
+  EXPECT_EQ(record["odom_poses"], report["poses_published"]);
+  EXPECT_EQ(record["odom_path"], Path("poses_1.odom.csv"));
+  EXPECT_TRUE(fs::exists(Path("poses_1.csv")));
+  // Scored after the fact: on the recording's clock, against the dataset's ground truth.
+  const nlohmann::json ate = EvalTraj(
+      "--gt " + GroundTruth(Session()) + " --est " + Path("poses_1.odom.csv") + " --align se3",
+      "eval_1");
+  ASSERT_TRUE(ate.is_object()) << "no ATE against the ground truth";
+  EXPECT_EQ(ate["poses"], record["odom_poses"]);  // every recorded pose has its ground truth
   const double max_odom_ate_rmse_m = 0.5;  // 8 s of stereo VIO, SE(3)-aligned
-  EXPECT_LT(report["ate_odom"]["rmse_m"].get<double>(), max_odom_ate_rmse_m);
+  EXPECT_LT(ate["ate_rmse_m"].get<double>(), max_odom_ate_rmse_m);
   CheckNotifyProtocol(notify);
   // Real time: zero drops needs VIO to keep up with 20 Hz, which a machine shared with other
   // CPU-heavy work cannot promise (ctest runs this test alone: RUN_SERIAL).
@@ -392,7 +335,8 @@ TEST_F(DaemonReplayTest, LocalizesAgainstAMapOfAnotherSessionAndSurvivesMapReloa
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   Child daemon =
       Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--map", map, "--replay",
-             data + "/city/session_01", "--rate", "1.0", "--report", Path("report_loc.json")},
+             data + "/city/session_01", "--rate", "1.0", "--report", Path("report_loc.json"),
+             "--record-poses", Path("poses_loc.csv")},
             DaemonEnv(notify), Path("daemon_loc"));
   // A broken map file on SIGHUP is rejected and the running map kept ...
   std::this_thread::sleep_for(std::chrono::milliseconds(3000));
@@ -422,10 +366,21 @@ TEST_F(DaemonReplayTest, LocalizesAgainstAMapOfAnotherSessionAndSurvivesMapReloa
   EXPECT_EQ(received["received"], report["poses_published"]);
   const double min_localized_fraction = 0.9;  // after the first localization, same appearance
   EXPECT_GE(report["localized_fraction"].get<double>(), min_localized_fraction);
-  ASSERT_TRUE(report["ate"].is_object()) << "no map-frame ATE";
-  EXPECT_EQ(report["ate"]["alignment"], "map_ground_truth");  // scored as published
+  // Every map-frame pose went to the file; scored as published, through the map's own
+  // ground-truth alignment (the map's keyframes), with no fit of the poses themselves.
+  const nlohmann::json& record = report["pose_record"];
+  ASSERT_TRUE(record.is_object()) << report.dump();
+  EXPECT_EQ(record["dropped"], 0);
+  EXPECT_EQ(record["map_poses"], report["poses_after_first_localization"]);
+  const nlohmann::json ate =
+      EvalTraj("--gt " + GroundTruth(data + "/city/session_01") + " --est " +
+                   Path("poses_loc.csv") + " --locmap " + built_map,
+               "eval_loc");
+  ASSERT_TRUE(ate.is_object()) << "no map-frame ATE";
+  EXPECT_EQ(ate["align"], "map_ground_truth");  // scored as published
+  EXPECT_EQ(ate["poses"], record["map_poses"]);
   const double max_map_ate_rmse_m = 0.1;
-  EXPECT_LT(report["ate"]["rmse_m"].get<double>(), max_map_ate_rmse_m);
+  EXPECT_LT(ate["ate_rmse_m"].get<double>(), max_map_ate_rmse_m);
   EXPECT_EQ(notify.Times("RELOADING=1").size(), 2u);
 }
 

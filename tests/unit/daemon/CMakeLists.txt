@@ -3,7 +3,7 @@
 # /tmp lock and /dev/shm names clash with any other RouDi (../shared/reference/ipc.md 1.5).
 longmap_add_test(daemon_core_test
   daemon_options_test.cc latency_stats_test.cc t_g_m_fusion_test.cc daemon_report_test.cc
-  localization_stage_test.cc thread_setup_test.cc odom_covariance_test.cc
+  localization_stage_test.cc thread_setup_test.cc odom_covariance_test.cc pose_recorder_test.cc
   LIBS longmap::daemon_core longmap_vio_synthetic)
 target_compile_definitions(daemon_core_test PRIVATE LONGMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

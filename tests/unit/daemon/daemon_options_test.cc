@@ -20,6 +20,7 @@ TEST(DaemonOptionsTest, ShippedConfigParsesToTheDocumentedDefaults) {
   EXPECT_EQ(parsed->topics.odom, "rt/longmap/odom");
   EXPECT_EQ(parsed->topics.status, "rt/longmap/status");
   EXPECT_EQ(parsed->dds.history_depth, 10);
+  EXPECT_EQ(parsed->record_poses, "");  // no recording unless asked
   EXPECT_TRUE(parsed->threads.vio.cpus.empty());
   // A daemon needs a source: the shipped file leaves it to the robot's config or --replay.
   DaemonOptions with_replay = *parsed;
@@ -31,6 +32,7 @@ TEST(DaemonOptionsTest, ReadsNestedKeysAndResolvesPathsAgainstTheFile) {
   const auto parsed = ParseDaemonOptions(
       "source: sources/live.yaml\n"
       "map: /maps/city.loc\n"
+      "record_poses: runs/poses.csv\n"
       "threads:\n"
       "  vio: {cpus: [1], priority: 80}\n"
       "queues: {frames: 2}\n"
@@ -40,6 +42,7 @@ TEST(DaemonOptionsTest, ReadsNestedKeysAndResolvesPathsAgainstTheFile) {
   ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
   EXPECT_EQ(parsed->source, "/etc/longmap/sources/live.yaml");
   EXPECT_EQ(parsed->map, "/maps/city.loc");
+  EXPECT_EQ(parsed->record_poses, "/etc/longmap/runs/poses.csv");
   EXPECT_EQ(parsed->threads.vio.cpus, std::vector<int>{1});
   EXPECT_EQ(parsed->threads.vio.priority, 80);
   EXPECT_EQ(parsed->queues.frames, 2);
@@ -89,6 +92,16 @@ TEST(DaemonOptionsTest, ValidateNamesTheKeyTheRuleAndTheValue) {
   bad_rate.replay_rate = -1.0;
   EXPECT_EQ(bad_rate.Validate().message(),
             "key 'replay_rate' must be >= 0 (0 = as fast as the pipeline takes it), got -1");
+
+  DaemonOptions bad_loops = o;
+  bad_loops.replay_loops = 0;
+  EXPECT_EQ(bad_loops.Validate().message(), "key 'replay_loops' must be >= 1 (1 = play once), got 0");
+  DaemonOptions loops_without_replay;
+  loops_without_replay.source = "sources/sim.yaml";
+  loops_without_replay.replay_loops = 3;
+  EXPECT_EQ(loops_without_replay.Validate().message(),
+            "key 'replay_loops' must be 1 unless a replay dataset is given (a source config sets "
+            "replay.loops), got 3");
 }
 
 }  // namespace

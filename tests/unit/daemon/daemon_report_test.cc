@@ -19,12 +19,13 @@ TEST(DaemonReportTest, JsonHasTheIssueKeysWithTheirValues) {
   r.poses_localized = 152;
   r.latency = Summarize({4.0, 5.0, 6.0, 30.0});
   r.vio = Summarize({3.0});
-  AteSummary ate;
-  ate.frame = "map";
-  ate.alignment = "se3";
-  ate.poses = 150;
-  ate.rmse_m = 0.04;
-  r.ate_map = ate;
+  PoseRecordSummary record;
+  record.path = "/runs/poses.csv";
+  record.odom_path = "/runs/poses.odom.csv";
+  record.map_poses = 160;
+  record.odom_poses = 190;
+  r.pose_record = record;
+  r.replay_loops = 3;
   r.exit_reason = "end_of_replay";
   const nlohmann::json j = ToJson(r);
   EXPECT_EQ(j["frames_in"], 200);
@@ -39,10 +40,21 @@ TEST(DaemonReportTest, JsonHasTheIssueKeysWithTheirValues) {
     EXPECT_TRUE(j["stages"].contains(stage)) << stage;
   }
   EXPECT_EQ(j["stages"]["vio"]["p50"], 3.0);
-  EXPECT_EQ(j["ate"]["rmse_m"], 0.04);
-  EXPECT_EQ(j["ate"]["frame"], "map");
-  EXPECT_TRUE(j["ate_odom"].is_null());
+  // No accuracy in the daemon's report: scoring is eval-traj's, on the recorded poses.
+  EXPECT_FALSE(j.contains("ate"));
+  EXPECT_FALSE(j.contains("ate_odom"));
+  EXPECT_EQ(j["pose_record"]["path"], "/runs/poses.csv");
+  EXPECT_EQ(j["pose_record"]["odom_path"], "/runs/poses.odom.csv");
+  EXPECT_EQ(j["pose_record"]["map_poses"], 160);
+  EXPECT_EQ(j["pose_record"]["odom_poses"], 190);
+  EXPECT_EQ(j["pose_record"]["dropped"], 0);
+  EXPECT_EQ(j["pose_record"]["error"], "");
+  EXPECT_EQ(j["replay"]["loops"], 3);
   EXPECT_EQ(j["exit_reason"], "end_of_replay");
+}
+
+TEST(DaemonReportTest, WithoutRecordingThePoseRecordIsNull) {
+  EXPECT_TRUE(ToJson(DaemonReport{})["pose_record"].is_null());
 }
 
 TEST(DaemonReportTest, NeverLocalizedIsZeroNotNan) {
