@@ -284,6 +284,40 @@ TEST_F(DaemonReplayTest, AStuckPipelineStopsTheWatchdogAndSigtermStillReports) {
   EXPECT_GT(report["frames_dropped"].get<int>(), 0);  // the frames VIO never took
 }
 
+TEST_F(DaemonReplayTest, AKilledDaemonLeavesNoPoseFileAndTheNextStartRemovesItsTemporaries) {
+  const std::string poses = Path("killed.csv");
+  const auto temporaries = [&] {
+    int n = 0;
+    for (const auto& entry : fs::directory_iterator(*dir_)) {
+      n += entry.path().filename().string().rfind("killed.", 0) == 0 &&
+           entry.path().string().find(".tmp.") != std::string::npos;
+    }
+    return n;
+  };
+  Child daemon = Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--replay",
+                        Session(), "--rate", "1.0", "--record-poses", poses},
+                       {CycloneUri()}, Path("daemon_killed"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));  // poses are being written
+  kill(daemon.pid, SIGKILL);
+  EXPECT_EQ(daemon.Wait(30.0), 128 + SIGKILL);
+  // Never a half-written file under the final names; the temporaries stay behind.
+  EXPECT_FALSE(fs::exists(poses));
+  EXPECT_FALSE(fs::exists(Path("killed.odom.csv")));
+  EXPECT_EQ(temporaries(), 2);
+
+  // The next start removes them, and a clean exit leaves exactly the two files.
+  Child next = Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--replay",
+                      Session(), "--rate", "0", "--record-poses", poses},
+                     {CycloneUri()}, Path("daemon_after_kill"));
+  ASSERT_EQ(next.Wait(60.0), 0) << next.err();
+  EXPECT_NE(next.err().find("removed 1 temporary file(s) of a recorder that died"),
+            std::string::npos)
+      << next.err();
+  EXPECT_EQ(temporaries(), 0);
+  EXPECT_TRUE(fs::exists(poses));
+  EXPECT_TRUE(fs::exists(Path("killed.odom.csv")));
+}
+
 TEST_F(DaemonReplayTest, SighupWithoutAMapIsRejectedAndThePoseStreamGoesOn) {
   NotifySocket notify(Path("notify_3.sock"));
   Child daemon = Spawn({BinDir() + "/longmapd", "--config", Path("daemon.yaml"), "--replay",
