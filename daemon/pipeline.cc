@@ -10,9 +10,6 @@
 #include "daemon/vio_worker.h"
 #include "drivers/replay/asl_replay_data.h"
 #include "shared/core/log.h"
-#include "shared/eval/alignment.h"
-#include "shared/eval/trajectory_evaluation.h"
-#include "shared/loc/localization_map.h"
 
 namespace longmap::daemon {
 namespace {
@@ -21,26 +18,6 @@ int64_t NowNs() { return core::MonotonicClock::Instance().NowNs(); }
 
 // Matching through RouDi takes about one discovery interval (100 ms).
 constexpr core::TimeNs kMatchTimeoutNs = 5 * core::kNsPerSecond;
-
-// EVALUATION ONLY: the map frame in the dataset's ground-truth world, from the map's keyframes
-// that carry ground truth, so the report scores the published map poses without re-aligning
-// them. Read from the map file, apart from the engine's map handle, and only for a source with
-// ground truth (replay, simulator), so a robot's run never pays for it.
-std::optional<core::SE3> MapGroundTruthAlignment(const std::string& map_path) {
-  auto map = loc::LoadLocalizationMap(map_path);
-  if (!map.ok()) return std::nullopt;
-  std::vector<Eigen::Vector3d> p_G;
-  std::vector<Eigen::Vector3d> p_W;
-  for (const loc::LocalizationKeyframe& k : map->keyframes()) {
-    if (!k.T_W_I_ground_truth) continue;
-    p_G.push_back(k.T_G_I.t());
-    p_W.push_back(k.T_W_I_ground_truth->t());
-  }
-  if (p_G.size() < 3) return std::nullopt;
-  auto aligned = eval::AlignUmeyama(p_G, p_W, /*with_scale=*/false);
-  if (!aligned.ok()) return std::nullopt;
-  return aligned->T_G_E;  // p_W = T * p_G
-}
 
 }  // namespace
 
@@ -52,9 +29,9 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
   if (!options.replay.empty()) {
     LONGMAP_ASSIGN_OR_RETURN(std::unique_ptr<drivers::replay::AslReplayData> data,
                              drivers::replay::AslReplayData::Open(options.replay));
-    p->ground_truth_ = data->dataset().ground_truth();
     drivers::replay::ReplayOptions replay;
     replay.rate = options.replay_rate;
+    replay.loops = options.replay_loops;
     replay.restamp_to_host = true;  // latency is measured on the host clock
     LONGMAP_ASSIGN_OR_RETURN(p->replay_,
                              drivers::replay::ReplaySource::Create(std::move(data), replay));
@@ -69,8 +46,6 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
     p->replay_ = nullptr;
     p->rig_ = p->opened_->rig();
     p->block_ = p->opened_->paced_by_sink();
-    // The simulator knows its ground truth, so a sim-driven run is scored like a replay.
-    if (p->opened_->sim() != nullptr) p->ground_truth_ = p->opened_->sim()->frames().ground_truth();
   }
   if (p->rig_.cameras.size() > static_cast<size_t>(kMaxCameras)) {
     LONGMAP_LOG_WARN("the rig has {} cameras; longmapd uses the first {}", p->rig_.cameras.size(),
@@ -81,12 +56,30 @@ core::Expected<std::unique_ptr<Pipeline>> Pipeline::Create(
                    p->replay_ ? p->replay_->data().Describe() : p->opened_->Describe(),
                    p->rig_.cameras.size(), p->block_ ? ", paced by the pipeline" : "");
 
+  if (!options.record_poses.empty()) {
+    // A recording or a simulated session has a clock of its own (its ground truth's); live
+    // sensors have only the host's.
+    SourceTimeFn source_time;
+    if (p->replay_) {
+      source_time = [replay = p->replay_.get()](core::TimeNs t) {
+        return replay->RecordingTimeNs(t);
+      };
+    } else if (p->opened_->replay() != nullptr || p->opened_->sim() != nullptr) {
+      source_time = [opened = p->opened_.get()](core::TimeNs t) { return opened->SourceTimeNs(t); };
+    }
+    LONGMAP_ASSIGN_OR_RETURN(
+        p->recorder_,
+        PoseRecorder::Create(options.record_poses, std::move(source_time), p->rig_.time_offset_ns));
+    LONGMAP_LOG_INFO("recording poses to {} and {}", p->recorder_->path(),
+                     p->recorder_->odom_path());
+  }
+
   // Subscribers before publishers, so no sample goes out unmatched.
-  LONGMAP_ASSIGN_OR_RETURN(p->output_, OutputWorker::Create(options, &p->stats_, notifier));
+  LONGMAP_ASSIGN_OR_RETURN(p->output_,
+                           OutputWorker::Create(options, &p->stats_, notifier, p->recorder_.get()));
   if (map && options.localization.rate_hz > 0.0) {
     LONGMAP_ASSIGN_OR_RETURN(p->frame_localizer_,
                              loc::FrameLocalizer::Create(p->rig_, options.localizer, nullptr));
-    if (p->ground_truth_) p->T_W_G_ground_truth_ = MapGroundTruthAlignment(options.map);
     LONGMAP_ASSIGN_OR_RETURN(const uint32_t generation,
                              p->frame_localizer_->Install(std::move(*map)));
     p->stats_.map_generation.store(generation);
@@ -177,6 +170,14 @@ void Pipeline::Stop() {
   stop_output_.store(true);
   if (output_thread_.joinable()) output_thread_.join();
   stop_ns_ = NowNs();
+  if (recorder_) {
+    recording_status_ = recorder_->Finish();
+    if (recording_status_.ok()) {
+      LONGMAP_LOG_INFO("poses recorded to {} and {}", recorder_->path(), recorder_->odom_path());
+    } else {
+      LONGMAP_LOG_ERROR("{}", recording_status_.ToString());
+    }
+  }
 }
 
 DaemonReport Pipeline::Report(const std::string& exit_reason) const {
@@ -218,56 +219,23 @@ DaemonReport Pipeline::Report(const std::string& exit_reason) const {
     const drivers::replay::ReplayTiming timing = replay_->timing();
     r.replay_late_items = timing.late;
     r.replay_max_lateness_ms = core::NsToMilliseconds(timing.max_lateness_ns);
+    r.replay_loops = replay_->loops_started();
   } else {
     r.replay_rate = -1.0;
   }
-  if (ground_truth_ && stopped_) {
-    const SourceTimeFn source_time = [this](core::TimeNs stamp_ns) {
-      return replay_ ? replay_->RecordingTimeNs(stamp_ns) : opened_->SourceTimeNs(stamp_ns);
-    };
-    r.ate_map = ComputeAte(*ground_truth_, output_->map_poses(), source_time, rig_.time_offset_ns,
-                           "map", T_W_G_ground_truth_);
-    r.ate_odom =
-        ComputeAte(*ground_truth_, output_->odom_poses(), source_time, rig_.time_offset_ns, "odom");
+  if (recorder_) {
+    const PoseRecorderCounters counters = recorder_->counters();
+    PoseRecordSummary record;
+    record.path = recorder_->path();
+    record.odom_path = recorder_->odom_path();
+    record.map_poses = counters.map_poses;
+    record.odom_poses = counters.odom_poses;
+    record.dropped = counters.dropped;
+    record.unmapped = counters.unmapped;
+    record.error = recording_status_.ok() ? "" : recording_status_.ToString();
+    r.pose_record = record;
   }
   return r;
-}
-
-std::optional<AteSummary> ComputeAte(const io::Trajectory& ground_truth,
-                                     const io::Trajectory& estimate,
-                                     const SourceTimeFn& source_time,
-                                     core::TimeNs time_offset_ns, const std::string& frame,
-                                     const std::optional<core::SE3>& T_W_E) {
-  if (estimate.poses.size() < 3) return std::nullopt;
-  // Pose stamps are camera stamps on the host clock plus the rig offset; the ground truth is on
-  // the source's IMU clock: t_src_imu = SourceTime(t - offset) + offset.
-  io::Trajectory est;
-  est.source_format = io::TrajectoryFormat::kEuroc;
-  for (const io::StampedPose& p : estimate.poses) {
-    const std::optional<core::TimeNs> t = source_time(p.t_ns - time_offset_ns);
-    if (!t) continue;
-    io::StampedPose q = p;
-    q.t_ns = *t + time_offset_ns;
-    if (T_W_E) q.T_W_B = *T_W_E * p.T_W_B;
-    est.poses.push_back(q);
-  }
-  eval::TrajectoryEvaluationOptions options;
-  options.association = eval::AssociationMethod::kTimestamp;
-  options.alignment = T_W_E ? eval::AlignmentMethod::kNone : eval::AlignmentMethod::kSe3;
-  auto evaluation = eval::EvaluateTrajectory(ground_truth, est, options);
-  if (!evaluation.ok()) {
-    LONGMAP_LOG_WARN("ATE ({} frame): {}", frame, evaluation.status().ToString());
-    return std::nullopt;
-  }
-  AteSummary s;
-  s.frame = frame;
-  s.alignment = T_W_E ? "map_ground_truth" : "se3";
-  s.poses = evaluation->ate.stats_m.count;
-  s.rmse_m = evaluation->ate.stats_m.rmse;
-  s.mean_m = evaluation->ate.stats_m.mean;
-  s.median_m = evaluation->ate.stats_m.median;
-  s.max_m = evaluation->ate.stats_m.max;
-  return s;
 }
 
 }  // namespace longmap::daemon

@@ -16,7 +16,7 @@ namespace longmap::core {
 class AtomicFileWriter {
  public:
   // Creates "<path>.tmp.<pid>.<n>" beside `path`, after removing the ones of writers of `path`
-  // that died (their lock is free and their pid gone).
+  // that died (RemoveStaleTemporaries).
   static Expected<AtomicFileWriter> Open(const std::string& path);
   AtomicFileWriter(AtomicFileWriter&& other) noexcept;
   AtomicFileWriter& operator=(AtomicFileWriter&&) = delete;
@@ -43,6 +43,13 @@ class AtomicFileWriter {
   bool committed_ = false;
 };
 
+// Removes the "<path>.tmp.<pid>.<n>" files that writers of `path` left behind when their process
+// died between Open and Commit (a crash, SIGKILL, power loss): a temporary whose flock is free and
+// whose pid is no process, or is this process's pid but none of its open writers (a restarted
+// daemon, in a container, may get the pid of the one that died). Open calls it; a caller may call
+// it earlier (at start, for a file it writes only at exit). Returns how many files it removed; a
+// missing folder is 0.
+Expected<int> RemoveStaleTemporaries(const std::string& path);
 // The whole of `contents` into `path`, atomically.
 Status WriteFileAtomically(const std::string& path, std::string_view contents);
 // Makes a rename or a creation inside `dir` durable.
