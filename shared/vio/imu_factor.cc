@@ -1,7 +1,5 @@
 #include "shared/vio/imu_factor.h"
 
-#include <Eigen/Cholesky>
-
 #include "shared/core/check.h"
 #include "shared/vio/pose_manifold.h"
 
@@ -24,11 +22,11 @@ NavState FromBlocks(const double* pose, const double* speed_bias) {
 
 ImuFactor::ImuFactor(const ImuPreintegration& preintegration, const Eigen::Vector3d& g_M)
     : preintegration_(preintegration), g_M_(g_M) {
-  const Matrix15d information = preintegration_.Information();
-  // Symmetrize first: the LDLT inverse is symmetric only to round-off.
-  const Eigen::LLT<Matrix15d> llt(0.5 * (information + information.transpose()));
-  LONGMAP_CHECK(llt.info() == Eigen::Success, "IMU information is not positive definite");
-  sqrt_information_ = llt.matrixU();
+  const core::Expected<Matrix15d> sqrt_information = preintegration_.SqrtInformation();
+  LONGMAP_CHECK(sqrt_information.ok(),
+                "ImuFactor of an unusable preintegration (the caller checks SqrtInformation()): " +
+                    sqrt_information.status().ToString());
+  sqrt_information_ = *sqrt_information;
 }
 
 bool ImuFactor::Evaluate(double const* const* parameters, double* residuals,

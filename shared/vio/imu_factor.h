@@ -24,7 +24,10 @@ NavState FromBlocks(const double* pose, const double* speed_bias);
 
 class ImuFactor final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
  public:
-  // g_M: gravity in the (gravity-aligned) mission frame, e.g. (0, 0, -9.81) m/s^2.
+  // g_M: gravity in the (gravity-aligned) mission frame, e.g. (0, 0, -9.81) m/s^2. The
+  // preintegration must whiten (preintegration.SqrtInformation().ok()): its information comes
+  // from the data, so the caller checks it and handles the failure; building a factor of one that
+  // does not is a bug.
   ImuFactor(const ImuPreintegration& preintegration, const Eigen::Vector3d& g_M);
 
   bool Evaluate(double const* const* parameters, double* residuals,

@@ -1,5 +1,7 @@
 #include "shared/vio/imu_preintegration.h"
 
+#include <string>
+
 #include <Eigen/Cholesky>
 
 #include "shared/core/check.h"
@@ -164,6 +166,23 @@ Matrix15d ImuPreintegration::Information() const {
   covariance.block<3, 3>(9, 9) = Eigen::Matrix3d::Identity() * rw_g;
   covariance.block<3, 3>(12, 12) = Eigen::Matrix3d::Identity() * rw_a;
   return covariance.ldlt().solve(Matrix15d::Identity());
+}
+
+core::Expected<Matrix15d> ImuPreintegration::SqrtInformation() const {
+  const auto unusable = [&](const std::string& why) {
+    return core::InvalidArgument("IMU preintegration over " + std::to_string(dt_s_) +
+                                    " s: " + why);
+  };
+  if (!(dt_s_ > 0.0)) return unusable("empty");
+  const Matrix15d information = Information();
+  if (!information.allFinite()) return unusable("non-finite information");
+  // Symmetrize first: the LDLT inverse is symmetric only to round-off.
+  const Eigen::LLT<Matrix15d> llt(0.5 * (information + information.transpose()));
+  const Matrix15d U = llt.matrixU();
+  if (llt.info() != Eigen::Success || !U.allFinite()) {
+    return unusable("information not positive definite (a single IMU sample over the span?)");
+  }
+  return U;
 }
 
 }  // namespace longmap::vio

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "shared/core/se3.h"
+#include "shared/core/status.h"
 #include "shared/core/time.h"
 #include "shared/sensors/imu.h"
 
@@ -88,6 +89,12 @@ class ImuPreintegration {
   // Inverse covariance of the residual: the preintegration covariance, and the bias random walk
   // over dt (random_walk^2 * dt per axis).
   Matrix15d Information() const;
+  // The upper Cholesky factor U of Information() (U^T U = Sigma^-1): what whitens ImuFactor's
+  // residual. Errors when the information is not finite and positive definite: a span covered by
+  // a single IMU sample (one Euler step drives dv and dp by the same noise, so the covariance has
+  // rank 6 of 9; an IMU gap of a frame period or more right after a keyframe gives one), an empty
+  // preintegration, or non-finite samples or biases.
+  core::Expected<Matrix15d> SqrtInformation() const;
 
  private:
   sensors::ImuNoise noise_;

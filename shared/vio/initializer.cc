@@ -261,6 +261,12 @@ bool Initializer::TryDynamic(const ImuBuffer& imu, const std::optional<TrackedSt
       f->imu_samples = imu.Between(chosen[k - 1]->t_ns, chosen[k]->t_ns);
       ImuPreintegration p(from.gyro_bias, from.accel_bias, rig_.imu.noise);
       p.IntegrateRange(f->imu_samples, chosen[k - 1]->t_ns, chosen[k]->t_ns);
+      // An IMU gap between two of the frames: no start from them (the window holds only
+      // preintegrations that whiten, vio_estimator.h).
+      if (!p.SqrtInformation().ok()) {
+        window->Clear();
+        return false;
+      }
       f->imu = p;
     }
     window->frames.push_back(std::move(f));

@@ -167,8 +167,10 @@ FailureReason VioEstimator::CheckHealth(const WindowFrame& frame, const SolveSum
   if (!summary.usable) return FailureReason::kSolverFailure;
   const HealthCheckOptions& o = options_.health;
   const NavState s = frame.State();
-  if (!s.T_M_I.t().allFinite() || !s.v_M.allFinite() || s.v_M.norm() > o.max_speed_mps ||
-      s.gyro_bias.norm() > o.max_gyro_bias_radps || s.accel_bias.norm() > o.max_accel_bias_mps2) {
+  // Written as !(x <= limit) so that a NaN (a diverged solve) fails them too.
+  if (!s.T_M_I.t().allFinite() || !s.T_M_I.q().coeffs().allFinite() ||
+      !(s.v_M.norm() <= o.max_speed_mps) || !(s.gyro_bias.norm() <= o.max_gyro_bias_radps) ||
+      !(s.accel_bias.norm() <= o.max_accel_bias_mps2)) {
     return FailureReason::kImplausibleState;
   }
   weak_frames_ = num_tracked < o.min_tracked_landmarks ? weak_frames_ + 1 : 0;
@@ -177,6 +179,19 @@ FailureReason VioEstimator::CheckHealth(const WindowFrame& frame, const SolveSum
   bad_imu_frames_ = chi2 > o.max_imu_chi2 ? bad_imu_frames_ + 1 : 0;
   if (bad_imu_frames_ >= o.max_bad_imu_frames) return FailureReason::kInconsistentImu;
   return FailureReason::kNone;
+}
+
+VioResult VioEstimator::Lose(core::TimeNs t_ns, FailureReason failure, double solve_ms,
+                             double marginalization_ms) {
+  VioResult lost;
+  lost.t_ns = t_ns;
+  lost.status = VioStatus::kLost;
+  lost.failure = failure;
+  if (last_good_) lost.state = last_good_->state;
+  lost.timing.solve_ms = solve_ms;
+  lost.timing.marginalization_ms = marginalization_ms;
+  Reset();
+  return lost;
 }
 
 void VioEstimator::Reset() {
@@ -226,6 +241,12 @@ VioResult VioEstimator::Track(PendingFrame pending) {
   frame->imu_samples = imu_.Between(last->t_ns, frame->t_ns);
   ImuPreintegration pre(from.gyro_bias, from.accel_bias, rig_.imu.noise);
   pre.IntegrateRange(frame->imu_samples, last->t_ns, frame->t_ns);
+  // The window holds only preintegrations that whiten (every IMU factor is built from them): one
+  // that does not (the IMU left a gap of a frame period or more since the keyframe, e.g. at a
+  // looped replay's seam) leaves the frame unconstrained, so tracking is lost.
+  if (!pre.SqrtInformation().ok()) {
+    return Lose(frame->t_ns, FailureReason::kUnusableImu, 0.0, marginalization_ms);
+  }
   frame->SetState(pre.Predict(from, GravityM()));
   frame->imu = pre;
   window_->frames.push_back(std::move(frame));
@@ -240,15 +261,7 @@ VioResult VioEstimator::Track(PendingFrame pending) {
 
   const FailureReason failure = CheckHealth(*current, summary, tracked);
   if (failure != FailureReason::kNone) {
-    VioResult lost;
-    lost.t_ns = current->t_ns;
-    lost.status = VioStatus::kLost;
-    lost.failure = failure;
-    if (last_good_) lost.state = last_good_->state;
-    lost.timing.solve_ms = solve_ms;
-    lost.timing.marginalization_ms = marginalization_ms;
-    Reset();
-    return lost;
+    return Lose(current->t_ns, failure, solve_ms, marginalization_ms);
   }
 
   const KeyframeDecision decision = SelectKeyframe(options_.keyframes, rig_.cameras[0].camera,

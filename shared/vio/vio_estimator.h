@@ -24,7 +24,8 @@
 // say the rig is still, else dynamic (visual bootstrap + visual-inertial alignment); the mission
 // frame M is gravity aligned.
 // Failure handling (HealthCheckOptions): too few tracked landmarks for too long, an implausible
-// speed or bias, or an IMU term whose chi2 stays far beyond its distribution -> the frame is
+// (or non-finite) speed or bias, an IMU term whose chi2 stays far beyond its distribution, or no
+// valid IMU term at all (ImuPreintegration::SqrtInformation: an IMU gap) -> the frame is
 // reported kLost, the window is cleared, and initialization starts again, continuing from the
 // last good state so that the trajectory stays in one mission frame.
 
@@ -114,6 +115,9 @@ class VioEstimator {
   VioResult Initialize(PendingFrame frame);
   VioResult Track(PendingFrame frame);
   FailureReason CheckHealth(const WindowFrame& frame, const SolveSummary& summary, int num_tracked);
+  // The kLost result of the frame at t_ns, after which the estimator resets.
+  VioResult Lose(core::TimeNs t_ns, FailureReason failure, double solve_ms,
+                 double marginalization_ms);
   void Reset();
   VioResult MakeResult(const WindowFrame& frame, int num_tracked) const;
 

@@ -24,6 +24,8 @@ const char* FailureReasonName(FailureReason reason) {
       return "implausible_state";
     case FailureReason::kInconsistentImu:
       return "inconsistent_imu";
+    case FailureReason::kUnusableImu:
+      return "unusable_imu";
     case FailureReason::kSolverFailure:
       return "solver_failure";
   }

@@ -40,6 +40,7 @@ enum class FailureReason : uint8_t {
   kTooFewFeatures,    // fewer than min_tracked_landmarks for too many frames
   kImplausibleState,  // speed or a bias beyond its limit
   kInconsistentImu,   // the newest IMU term's chi2 far beyond its distribution
+  kUnusableImu,       // the IMU since the newest keyframe gives no valid term (a gap: one sample)
   kSolverFailure,
 };
 const char* FailureReasonName(FailureReason reason);

@@ -57,7 +57,9 @@ void WindowOptimizer::RefreshPreintegrations(WindowState* state) const {
     }
     ImuPreintegration pre(s.gyro_bias, s.accel_bias, rig_.imu.noise);
     pre.IntegrateRange(to.imu_samples, from.t_ns, to.t_ns);
-    to.imu = pre;
+    // The same samples whitened before; biases that no longer let them (non-finite, from a
+    // diverged solve that the health checks then catch) keep the first-order correction.
+    if (pre.SqrtInformation().ok()) to.imu = pre;
   }
 }
 
