@@ -1,6 +1,7 @@
 #include "shared/vio/imu_preintegration.h"
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -246,6 +247,47 @@ TEST(ImuPreintegration, InformationIsTheInverseCovariance) {
   EXPECT_LT((info.topLeftCorner<9, 9>() * pre.covariance() - Matrix9d::Identity()).norm(), 1e-6);
   const sensors::ImuNoise noise;
   EXPECT_NEAR(info(9, 9), 1.0 / (noise.gyro_random_walk * noise.gyro_random_walk * 0.1), 1e-3 * info(9, 9));
+}
+
+TEST(ImuPreintegration, SqrtInformationWhitensAWellSampledSpan) {
+  const AnalyticMotion m;
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  // A camera period at 200 Hz: 10 samples, what every frame of a normal run sees.
+  const ImuPreintegration pre = IntegrateMotion(m, 0.0, 0.05, 200.0, zero, zero, zero, zero);
+  const core::Expected<Matrix15d> U = pre.SqrtInformation();
+  ASSERT_TRUE(U.ok()) << U.status().ToString();
+  EXPECT_LT((U->transpose() * *U - pre.Information()).norm(), 1e-9 * pre.Information().norm());
+  // Two samples are enough: their noises drive dv and dp differently.
+  EXPECT_TRUE(IntegrateMotion(m, 0.0, 0.01, 200.0, zero, zero, zero, zero).SqrtInformation().ok());
+}
+
+TEST(ImuPreintegration, SqrtInformationRefusesASingleSampleSpan) {
+  // A frame period held by one sample (the IMU missed a frame period, e.g. a looped replay's seam
+  // right after a keyframe): one Euler step drives dv and dp by the same 3 noise values, so the
+  // [dphi, dv, dp] covariance has rank 6 and no information exists. Any motion, any step.
+  const AnalyticMotion m;
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  for (const double t : {0.0, 0.7, 2.3}) {
+    for (const double dt_s : {0.005, 0.05, 0.2}) {
+      ImuPreintegration pre(zero, zero, sensors::ImuNoise{});
+      pre.Integrate(m.Sample(t, zero, zero), dt_s);
+      const core::Expected<Matrix15d> U = pre.SqrtInformation();
+      EXPECT_FALSE(U.ok()) << "t " << t << " s, dt " << dt_s << " s";
+      if (!U.ok()) {
+        EXPECT_EQ(U.status().code(), core::StatusCode::kInvalidArgument);
+      }
+    }
+  }
+}
+
+TEST(ImuPreintegration, SqrtInformationRefusesEmptyAndNonFiniteSpans) {
+  const AnalyticMotion m;
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  EXPECT_FALSE(ImuPreintegration(zero, zero, sensors::ImuNoise{}).SqrtInformation().ok());
+  // Biases of a diverged solve.
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  EXPECT_FALSE(IntegrateMotion(m, 0.0, 0.05, 200.0, zero, zero, zero, nan).SqrtInformation().ok());
+  EXPECT_FALSE(IntegrateMotion(m, 0.0, 0.05, 200.0, zero, zero, nan, zero).SqrtInformation().ok());
 }
 
 }  // namespace

@@ -1,11 +1,12 @@
 // vio::Odometry, the VIO engine, on a rendered walk (rendered_walk.h): it must give exactly what
 // its parts give when they are driven by hand (front end, estimator, IMU to both, the gyro bias
-// fed back), stereo and mono, and keep its rules on input (the IMU rule of odometry.h, images
-// that do not fit the rig).
+// fed back), stereo and mono, keep its rules on input (the IMU rule of odometry.h, images that do
+// not fit the rig), and live through the seam of a looped replay.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -209,6 +210,84 @@ TEST_F(OdometryTest, MonoOnAStereoRigGivesWhatCameraZeroAloneGivesByHand) {
   std::printf("mono: %d of %zu frames tracked\n", tracked, engine.results.size());
   EXPECT_GT(tracked, /*min_tracked_frames=*/20);  // a run worth comparing
   ExpectSame(engine, by_hand);
+}
+
+// A recording looped as drivers/replay loops it (the second copy shifted by the IMU span plus one
+// camera period): at the seam the rig jumps back to the start and stands still while the IMU runs
+// on, its last sample held over the gap. The recording here ends on a keyframe, which leaves the
+// seam frame an IMU term of that single sample: the engine aborted on it. It must instead lose
+// tracking there, and track the second copy again as well as the first.
+TEST_F(OdometryTest, LivesThroughTheSeamOfALoopedRecordingThatEndsOnAKeyframe) {
+  const std::vector<sensors::ImuSample>& imu = walk_->imu.samples;
+  const core::TimeNs frame_period_ns =
+      static_cast<core::TimeNs>(std::llround(1e9 / walk_->rig.cameras[0].rate_hz));
+  auto odometry = Odometry::Create(walk_->rig, Options());
+  ASSERT_TRUE(odometry.ok()) << odometry.status().ToString();
+  std::vector<VioResult> results;
+  size_t end = frames_->size();     // the recording: frames [0, end)
+  core::TimeNs shift_ns = 0;        // of the copy being fed
+  const core::TimeNs cut_after_ns = walk_->frame_times[frames_->size() * 2 / 3];
+  for (int copy = 0; copy < 2; ++copy) {
+    size_t next_imu = 0;
+    for (size_t k = 0; k < end; ++k) {
+      const core::TimeNs t_ns = walk_->frame_times[k] + shift_ns;
+      while (next_imu < imu.size() && imu[next_imu].t_ns + shift_ns <= t_ns) {
+        sensors::ImuSample sample = imu[next_imu++];
+        sample.t_ns += shift_ns;
+        ASSERT_TRUE((*odometry)->AddImu(sample).ok());
+      }
+      auto result = (*odometry)->AddFrame(t_ns, (*frames_)[k]);
+      ASSERT_TRUE(result.ok()) << result.status().ToString();
+      results.push_back(result->vio);
+      (*odometry)->RunPendingWork();
+      // The first copy ends on its first keyframe in the last third (frames fall on IMU samples,
+      // so the recording's IMU ends there too).
+      if (copy == 0 && result->vio.is_keyframe && walk_->frame_times[k] >= cut_after_ns) {
+        end = k + 1;
+        break;
+      }
+    }
+    ASSERT_LT(end, frames_->size()) << "no keyframe to end the recording on";
+    shift_ns = walk_->frame_times[end - 1] - imu.front().t_ns + frame_period_ns;
+  }
+  const size_t n = end;
+  ASSERT_EQ(results.size(), 2 * n);
+  // Each copy scored on its own (an SE3 alignment each): after the reset the estimate carries on
+  // from the last good state, in the first copy's mission frame, not where the truth jumped.
+  const auto score = [&](int copy, core::TimeNs copy_shift_ns) {
+    std::vector<Eigen::Vector3d> p_est, p_true;
+    const std::vector<sim::GroundTruthSample>& truth = walk_->imu.ground_truth;
+    for (size_t k = copy * n; k < (copy + 1) * n; ++k) {
+      const VioResult& r = results[k];
+      if (r.status != VioStatus::kTracking) continue;
+      const core::TimeNs t = r.t_ns - copy_shift_ns;
+      const auto gt = std::lower_bound(
+          truth.begin(), truth.end(), t,
+          [](const sim::GroundTruthSample& s, core::TimeNs t_ns) { return s.t_ns < t_ns; });
+      if (gt == truth.end() || gt->t_ns != t) continue;
+      p_est.push_back(r.state.T_M_I.t());
+      p_true.push_back(gt->T_W_I.t());
+    }
+    EXPECT_GE(p_est.size(), 3u) << "copy " << copy;
+    return p_est.size() < 3 ? 1e9 : testing::ScoreTrajectory(p_est, p_true, false).ate_rmse_m;
+  };
+  int tracked_second = 0;
+  for (size_t k = n; k < 2 * n; ++k) tracked_second += results[k].status == VioStatus::kTracking;
+  const double ate_first_m = score(0, 0);
+  const double ate_second_m = score(1, shift_ns);
+  std::printf("looped after %zu frames: seam frame %s (%s), %d resets, %d of %zu tracked after, "
+              "ATE %.4f m then %.4f m\n",
+              n, VioStatusName(results[n].status), FailureReasonName(results[n].failure),
+              (*odometry)->num_resets(), tracked_second, n, ate_first_m, ate_second_m);
+  EXPECT_EQ(results[n - 1].status, VioStatus::kTracking);
+  EXPECT_EQ(results[n].status, VioStatus::kLost);
+  EXPECT_EQ(results[n].failure, FailureReason::kUnusableImu);
+  EXPECT_EQ((*odometry)->num_resets(), 1);
+  // Tracking again from the second copy's static start on, as well as the first copy tracked.
+  EXPECT_GT(tracked_second, static_cast<int>(n) - /*max_untracked_frames=*/25);
+  EXPECT_EQ(results.back().status, VioStatus::kTracking);
+  EXPECT_LT(ate_second_m, /*max_ate_rmse_m=*/0.05);
+  EXPECT_LT(ate_second_m, 2.0 * ate_first_m + /*max_ate_gain_m=*/0.01);
 }
 
 TEST_F(OdometryTest, RefusesImuItCannotUseAndLeavesItselfAsItWas) {

@@ -1,6 +1,7 @@
 #include "shared/vio/vio_estimator.h"
 
 #include <cstdio>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -114,6 +115,57 @@ TEST(VioEstimator, ReportsLossAndRecoversAfterABlackout) {
   }
   const testing::TrajectoryScore after = ScoreTrajectory(p_est, p_true, false);
   Report("stereo after recovery", after);
+  EXPECT_LT(after.ate_rmse_m, 0.003 * after.distance_m);
+}
+
+TEST(VioEstimator, LosesTrackingOnAnImuGapAfterAKeyframeInsteadOfAborting) {
+  // The IMU misses the samples between a keyframe and the next frame (what a looped replay's seam
+  // does): the frame's IMU term is a single held sample, whose information does not exist
+  // (ImuPreintegration::SqrtInformation). The frame is lost for that reason, the estimator resets
+  // and tracks the rest as well as a fresh start.
+  SceneOptions scene_options;
+  scene_options.duration_s = 20.0;
+  const testing::Scene scene = MakeScene(scene_options);
+  auto estimator = VioEstimator::Create(scene.rig, VioEstimatorOptions{});
+  ASSERT_TRUE(estimator.ok());
+  VioEstimator& vio = estimator.value();
+  const core::TimeNs gap_after_ns = scene.t0_ns + core::SecondsToNs(8.0);
+  size_t next_imu = 0;
+  int gap_frame = -1;
+  std::vector<VioResult> results;
+  for (size_t f = 0; f < scene.frames.size(); ++f) {
+    const core::TimeNs t_ns = scene.frames[f].observations.t_ns;
+    while (next_imu < scene.imu.size() && scene.imu[next_imu].t_ns <= t_ns) {
+      const bool in_gap = gap_frame == static_cast<int>(f) && scene.imu[next_imu].t_ns < t_ns;
+      if (!in_gap) {
+        ASSERT_TRUE(vio.AddImu(scene.imu[next_imu]).ok());
+      }
+      ++next_imu;
+    }
+    const auto result = vio.AddFrame(scene.frames[f].observations);
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    results.push_back(*result);
+    // The first keyframe after 8 s: the IMU up to the next frame is dropped, but the sample at
+    // the keyframe and the one at the next frame.
+    if (gap_frame < 0 && t_ns >= gap_after_ns && result->is_keyframe) {
+      gap_frame = static_cast<int>(f) + 1;
+    }
+  }
+  ASSERT_GT(gap_frame, 0);
+  EXPECT_EQ(results[gap_frame - 1].status, VioStatus::kTracking);
+  EXPECT_EQ(results[gap_frame].status, VioStatus::kLost);
+  EXPECT_EQ(results[gap_frame].failure, FailureReason::kUnusableImu);
+  EXPECT_EQ(vio.num_resets(), 1);
+  EXPECT_EQ(results.back().status, VioStatus::kTracking);
+  std::vector<Eigen::Vector3d> p_est, p_true;
+  for (size_t f = gap_frame; f < results.size(); ++f) {
+    if (results[f].status != VioStatus::kTracking) continue;
+    p_est.push_back(results[f].state.T_M_I.t());
+    p_true.push_back(scene.frames[f].truth.T_M_I.t());
+  }
+  EXPECT_GT(p_est.size(), results.size() - gap_frame - /*max_frames_to_reinitialize=*/30);
+  const testing::TrajectoryScore after = ScoreTrajectory(p_est, p_true, false);
+  Report("stereo after an IMU gap", after);
   EXPECT_LT(after.ate_rmse_m, 0.003 * after.distance_m);
 }
 
