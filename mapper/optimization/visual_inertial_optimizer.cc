@@ -354,7 +354,9 @@ RoundProblem BuildRound(const VisualInertialOptions& options, BatchState* state,
     // Preintegrated about the current bias estimate of i (re-done every round).
     vio::ImuPreintegration pre(i.speed_bias.segment<3>(3), i.speed_bias.segment<3>(6), m.noise);
     pre.IntegrateRange(link.edge->samples, i.t_ns, j.t_ns);
-    if (!(pre.dt_s() > 0.0)) continue;
+    // A span the IMU does not constrain (no sample, or one: its noise has rank 6 of 9, a map
+    // recorded across a dropout or a looped replay's seam) gets no factor instead of an abort.
+    if (!pre.SqrtInformation().ok()) continue;
     add_pose(link.from);
     add_pose(link.to);
     round.ordering->AddElementToGroup(i.speed_bias.data(), 1);  // idempotent

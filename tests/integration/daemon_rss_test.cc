@@ -1,6 +1,6 @@
 // longmapd's memory is flat for as long as it runs (DESIGN.md, Engines: the daemon publishes and
 // forgets). A 60 s simulated stereo session (1200 frames, rendered once per build tree) is
-// replayed looped kLoops times (--loops: 3600 frames, 22 times the other daemon tests' 8 s
+// replayed looped kLoops times (--loops: 12000 frames, 75 times the other daemon tests' 8 s
 // sessions) at rate 0 (as fast as the pipeline takes it, every frame processed), with and
 // without --record-poses, while the test samples the daemon's resident memory every kSampleMs
 // (/proc/PID/status): RssAnon, its heap and stacks, where any history would live, and VmRSS for
@@ -15,11 +15,8 @@
 // A vector growing that fast breaks the bound 4x over; a flat daemon sits near 0 (the allocator
 // still steps up by 100-700 KB once or twice a run, at times that depend on the machine's load;
 // the steps are printed). The slope (KB/min and KB per 1000 frames) is printed for the record. A
-// case takes 1-2 minutes on the 2-core machine and the first run renders the session (minutes), so
+// case takes a few minutes on the 2-core machine and the first run renders the session (minutes), so
 // it is labelled "long" (make test-long), not part of the default ctest.
-//
-// Three loops, not ten: VIO does not notice a loop's seam, and on the 8 s session it aborts in the
-// fourth loop (daemon/README.md, "Not done yet"); the 60 s session's two seams pass.
 
 #include <signal.h>
 #include <unistd.h>
@@ -52,7 +49,7 @@ using daemon_testing::Spawn;
 
 constexpr int kDomain = 24;  // DDS domain of this test
 constexpr double kSessionS = 60.0;
-constexpr int kLoops = 3;
+constexpr int kLoops = 10;
 constexpr int kSampleMs = 100;
 constexpr double kWarmUpFraction = 0.2;
 // The end of the run left out too: stopping (drain, report) allocates once, and a least-squares
