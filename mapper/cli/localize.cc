@@ -43,21 +43,6 @@ namespace {
 
 constexpr double kFalsePositiveDistanceM = 10.0;
 
-// The ground-truth pose at t_ns, linearly interpolated; nullopt outside the trajectory or across a
-// gap longer than max_gap_ns.
-std::optional<core::SE3> GroundTruthAt(const io::Trajectory& gt, core::TimeNs t_ns, core::TimeNs max_gap_ns) {
-  const auto& poses = gt.poses;
-  const auto after = std::lower_bound(poses.begin(), poses.end(), t_ns,
-                                      [](const io::StampedPose& p, core::TimeNs t) { return p.t_ns < t; });
-  if (after == poses.end()) return std::nullopt;
-  if (after->t_ns == t_ns) return after->T_W_B;
-  if (after == poses.begin()) return std::nullopt;
-  const auto before = after - 1;
-  if (after->t_ns - before->t_ns > max_gap_ns) return std::nullopt;
-  const double alpha = static_cast<double>(t_ns - before->t_ns) / static_cast<double>(after->t_ns - before->t_ns);
-  return core::Interpolate(before->T_W_B, after->T_W_B, alpha);
-}
-
 // One frame's outcome as a line of --results (doubles round-trip through the JSON text).
 nlohmann::json FrameResultJson(size_t frame, core::TimeNs t_ns, const loc::FrameLocalization& l) {
   const loc::LocalizationResult& r = l.result;
@@ -174,7 +159,7 @@ int RunLocalize(int argc, char** argv) {
     ++num_frames;
     num_localized += result.localized();
     if (!T_W_G) continue;
-    const auto gt = GroundTruthAt(*dataset->ground_truth(), frames[f].t_ns + rig.time_offset_ns,
+    const auto gt = io::InterpolatePose(*dataset->ground_truth(), frames[f].t_ns + rig.time_offset_ns,
                                   /*max_gap_ns=*/100 * core::kNsPerMillisecond);
     if (!gt) continue;
     ++num_scored;

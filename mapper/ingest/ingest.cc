@@ -17,23 +17,6 @@ double MsSince(core::TimeNs start_ns) {
 }
 core::TimeNs Now() { return core::MonotonicClock::Instance().NowNs(); }
 
-// T_W_I of the ground truth at t_ns, interpolated between the two poses around it when they
-// are at most max_gap_ns apart.
-std::optional<core::SE3> GroundTruthAt(const io::Trajectory& gt, core::TimeNs t_ns,
-                                       core::TimeNs max_gap_ns) {
-  const auto& poses = gt.poses;
-  const auto it = std::lower_bound(
-      poses.begin(), poses.end(), t_ns,
-      [](const io::StampedPose& p, core::TimeNs t) { return p.t_ns < t; });
-  if (it != poses.end() && it->t_ns == t_ns) return it->T_W_B;
-  if (it == poses.begin() || it == poses.end()) return std::nullopt;
-  const io::StampedPose& a = *(it - 1);
-  const io::StampedPose& b = *it;
-  if (b.t_ns - a.t_ns > max_gap_ns) return std::nullopt;
-  const double alpha = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
-  return core::Interpolate(a.T_W_B, b.T_W_B, alpha);
-}
-
 // The frames to process: (cam0 index, cam1 index or -1).
 std::vector<std::pair<size_t, int64_t>> FrameList(const io::AslDataset& dataset, bool stereo,
                                                   int64_t* unpaired) {
@@ -191,7 +174,7 @@ core::Expected<IngestResult> IngestDataset(const io::AslDataset& dataset, const 
     vertex.gyro_bias = vio.state.gyro_bias;
     vertex.frames.resize(vio_rig.cameras.size());
     if (const auto& gt = dataset.ground_truth()) {
-      vertex.T_W_I_ground_truth = GroundTruthAt(*gt, t_ns, max_gt_gap_ns);
+      vertex.T_W_I_ground_truth = io::InterpolatePose(*gt, t_ns, max_gt_gap_ns);
     }
     start = Now();
     std::vector<std::vector<std::pair<uint64_t, int>>> camera_tracks(vio_rig.cameras.size());

@@ -1,5 +1,6 @@
 #include "shared/io/trajectory.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -254,6 +255,22 @@ void AppendVector(std::string& out, const Eigen::Vector3d& v, char separator) {
 }
 
 }  // namespace
+
+std::optional<core::SE3> InterpolatePose(const Trajectory& trajectory, core::TimeNs t_ns,
+                                         core::TimeNs max_gap_ns) {
+  const std::vector<StampedPose>& poses = trajectory.poses;
+  const auto after = std::lower_bound(
+      poses.begin(), poses.end(), t_ns,
+      [](const StampedPose& p, core::TimeNs t) { return p.t_ns < t; });
+  if (after == poses.end()) return std::nullopt;
+  if (after->t_ns == t_ns) return after->T_W_B;
+  if (after == poses.begin()) return std::nullopt;
+  const StampedPose& before = *(after - 1);
+  if (after->t_ns - before.t_ns > max_gap_ns) return std::nullopt;
+  const double alpha =
+      static_cast<double>(t_ns - before.t_ns) / static_cast<double>(after->t_ns - before.t_ns);
+  return core::Interpolate(before.T_W_B, after->T_W_B, alpha);
+}
 
 const char* TrajectoryFormatName(TrajectoryFormat format) {
   switch (format) {

@@ -12,6 +12,7 @@
 // kRotationTolerance (it is then projected onto SO(3)): anything further off is a broken file, not
 // rounding.
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -45,6 +46,13 @@ struct Trajectory {
   TrajectoryFormat source_format = TrajectoryFormat::kTum;
   std::vector<StampedPose> poses;  // in file order; TUM and EuRoC readers require increasing t
 };
+
+// The pose at t_ns, linearly interpolated (core::Interpolate) between the two poses around it when
+// they are at most max_gap_ns apart; an exact stamp is that pose. nullopt before the first pose,
+// after the last, or across a longer gap. `trajectory` must be in increasing time.
+std::optional<core::SE3> InterpolatePose(
+    const Trajectory& trajectory, core::TimeNs t_ns,
+    core::TimeNs max_gap_ns = std::numeric_limits<core::TimeNs>::max());
 
 // "tum", "kitti", "euroc".
 const char* TrajectoryFormatName(TrajectoryFormat format);

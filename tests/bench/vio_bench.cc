@@ -21,6 +21,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,24 +50,6 @@ void AddStats(const std::string& name, const std::vector<double>& v, nlohmann::j
   (*out)[name + "_p50"] = longmap::core::Percentile(v, 0.5);
   (*out)[name + "_p99"] = longmap::core::Percentile(v, 0.99);
   (*out)[name + "_max"] = Max(v);
-}
-
-// T_W_I of the ground truth at t_ns, interpolated; false outside it.
-bool GroundTruthAt(const longmap::io::Trajectory& gt, TimeNs t_ns, longmap::core::SE3* T) {
-  const auto& poses = gt.poses;
-  const auto it = std::lower_bound(
-      poses.begin(), poses.end(), t_ns,
-      [](const longmap::io::StampedPose& p, TimeNs t) { return p.t_ns < t; });
-  if (it == poses.end()) return false;
-  if (it->t_ns == t_ns) {
-    *T = it->T_W_B;
-    return true;
-  }
-  if (it == poses.begin()) return false;
-  const double alpha =
-      static_cast<double>(t_ns - (it - 1)->t_ns) / static_cast<double>(it->t_ns - (it - 1)->t_ns);
-  *T = longmap::core::Interpolate((it - 1)->T_W_B, it->T_W_B, alpha);
-  return true;
 }
 
 // Applies the --set overrides, PATH=VALUE with PATH the keys of the `vio:` tree joined by dots.
@@ -222,10 +205,12 @@ int RunDataset(const std::string& path, bool mono, int max_frames, const std::st
     if (r.status == vio::VioStatus::kLost) ++lost;
     if (r.status == vio::VioStatus::kTracking) {
       ++tracked_frames;
-      longmap::core::SE3 T_W_I;
-      if (dataset->ground_truth() && GroundTruthAt(*dataset->ground_truth(), t_ns, &T_W_I)) {
+      const std::optional<longmap::core::SE3> T_W_I =
+          dataset->ground_truth() ? longmap::io::InterpolatePose(*dataset->ground_truth(), t_ns)
+                                  : std::nullopt;
+      if (T_W_I) {
         p_est.push_back(r.state.T_M_I.t());
-        p_true.push_back(T_W_I.t());
+        p_true.push_back(T_W_I->t());
       }
     }
     if (csv.is_open()) {

@@ -279,5 +279,32 @@ TEST_F(TrajectoryIoTest, MalformedKittiAndEurocLinesAreRejected) {
             "2: timestamp 5 ns is not after the previous one (5 ns)");
 }
 
+TEST(InterpolatePoseTest, InterpolatesInsideGapsUpToTheLimitAndNowhereElse) {
+  Trajectory t;
+  const core::SE3 a(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.0, 0.0, 0.0));
+  const core::SE3 b(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ())),
+                    Eigen::Vector3d(2.0, 0.0, 0.0));
+  const core::SE3 c(Eigen::Quaterniond::Identity(), Eigen::Vector3d(2.0, 4.0, 0.0));
+  t.poses = {{100, a, std::nullopt, std::nullopt, std::nullopt},
+             {200, b, std::nullopt, std::nullopt, std::nullopt},
+             {1200, c, std::nullopt, std::nullopt, std::nullopt}};
+  // A quarter of the way from a to b: position and yaw a quarter along.
+  const std::optional<core::SE3> q = InterpolatePose(t, 125, /*max_gap_ns=*/100);
+  ASSERT_TRUE(q.has_value());
+  EXPECT_NEAR(q->t().x(), 0.5, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(q->q()).angle(), 0.05, 1e-12);
+  // Exact stamps are the poses themselves, also the first and the last.
+  EXPECT_NEAR(InterpolatePose(t, 100, 100)->t().x(), 0.0, 0.0);
+  EXPECT_NEAR(InterpolatePose(t, 1200, 100)->t().y(), 4.0, 0.0);
+  // The 1000 ns gap b -> c is beyond a 100 ns limit, within the default (none).
+  EXPECT_FALSE(InterpolatePose(t, 700, 100).has_value());
+  ASSERT_TRUE(InterpolatePose(t, 700).has_value());
+  EXPECT_NEAR(InterpolatePose(t, 700)->t().y(), 2.0, 1e-12);
+  // Outside the trajectory.
+  EXPECT_FALSE(InterpolatePose(t, 99).has_value());
+  EXPECT_FALSE(InterpolatePose(t, 1201).has_value());
+  EXPECT_FALSE(InterpolatePose(Trajectory{}, 100).has_value());
+}
+
 }  // namespace
 }  // namespace longmap::io
