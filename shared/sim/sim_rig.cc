@@ -41,4 +41,20 @@ sensors::Rig DefaultSimRig(bool stereo) {
   return rig;
 }
 
+sensors::Rig HalfResolutionSimRig(bool stereo) {
+  sensors::Rig rig = DefaultSimRig(stereo);
+  for (sensors::RigCamera& c : rig.cameras) {
+    std::vector<double> p = c.camera.params();
+    p[0] /= 2.0;
+    p[1] /= 2.0;
+    p[2] = (p[2] + 0.5) / 2.0 - 0.5;
+    p[3] = (p[3] + 0.5) / 2.0 - 0.5;
+    auto half =
+        sensors::Camera::Create(c.camera.type(), c.camera.width() / 2, c.camera.height() / 2, p);
+    LONGMAP_CHECK(half.ok(), "the half-resolution sim cameras must be valid");
+    c.camera = *half;
+  }
+  return rig;
+}
+
 }  // namespace longmap::sim

@@ -12,5 +12,9 @@ namespace longmap::sim {
 
 // The default simulated rig; `stereo` false keeps cam0 only.
 sensors::Rig DefaultSimRig(bool stereo = true);
+// The same rig rendered at half resolution (376x240: fast tests): f and the principal point halve
+// in the pixel-centre convention, u' = (u + 0.5) / 2 - 0.5; the distortion acts on normalized
+// coordinates and stays.
+sensors::Rig HalfResolutionSimRig(bool stereo = true);
 
 }  // namespace longmap::sim

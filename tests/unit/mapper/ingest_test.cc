@@ -29,25 +29,6 @@ namespace {
 constexpr double kDurationS = 5.0;
 constexpr core::TimeNs kT0Ns = 1'000'000'000'000;
 
-// The sim rig with every camera at half resolution: f and the principal point halve in the
-// pixel-centre convention, u' = (u + 0.5) / 2 - 0.5; the distortion acts on normalized
-// coordinates and stays.
-sensors::Rig HalfResolutionRig(bool stereo) {
-  sensors::Rig rig = sim::DefaultSimRig(stereo);
-  for (sensors::RigCamera& c : rig.cameras) {
-    std::vector<double> p = c.camera.params();
-    p[0] /= 2.0;
-    p[1] /= 2.0;
-    p[2] = (p[2] + 0.5) / 2.0 - 0.5;
-    p[3] = (p[3] + 0.5) / 2.0 - 0.5;
-    auto half = sensors::Camera::Create(c.camera.type(), c.camera.width() / 2,
-                                        c.camera.height() / 2, p);
-    EXPECT_TRUE(half.ok()) << half.status().ToString();
-    c.camera = *half;
-  }
-  return rig;
-}
-
 IngestOptions TestOptions() {
   IngestOptions options;
   options.id_seed = 42;
@@ -77,7 +58,7 @@ class IngestTest : public ::testing::Test {
     core::Expected<sim::WalkTrajectory> walk =
         sim::WalkTrajectory::Create(route.polyline, kDurationS, walk_options, 5);
     ASSERT_TRUE(walk.ok()) << walk.status().ToString();
-    rig_ = new sensors::Rig(HalfResolutionRig(true));
+    rig_ = new sensors::Rig(sim::HalfResolutionSimRig(true));
     const sim::SessionRenderer renderer(&city_->world, *rig_, sim::RenderOptions{});
     sim::SessionInput input;
     input.trajectory = &*walk;

@@ -62,5 +62,27 @@ TEST(SimRigTest, UnknownKeyIsRejectedWithFileAndKey) {
   std::remove(path.c_str());
 }
 
+TEST(SimRigTest, HalfResolutionRigSeesEveryPointAtHalfThePixelCoordinates) {
+  const sensors::Rig full = DefaultSimRig(true);
+  const sensors::Rig half = HalfResolutionSimRig(true);
+  ASSERT_EQ(half.cameras.size(), 2u);
+  for (size_t c = 0; c < 2; ++c) {
+    EXPECT_EQ(half.cameras[c].camera.width(), 376);
+    EXPECT_EQ(half.cameras[c].camera.height(), 240);
+    EXPECT_TRUE(half.cameras[c].T_I_C.t().isApprox(full.cameras[c].T_I_C.t()));
+    // Pixel centres: a point at u in the full image is at (u + 0.5) / 2 - 0.5 in the half one.
+    for (const Eigen::Vector3d& p_C :
+         {Eigen::Vector3d(0.0, 0.0, 3.0), Eigen::Vector3d(0.8, -0.4, 2.0),
+          Eigen::Vector3d(-1.1, 0.6, 4.0)}) {
+      Eigen::Vector2d uv_full, uv_half;
+      ASSERT_TRUE(full.cameras[c].camera.Project(p_C, &uv_full));
+      ASSERT_TRUE(half.cameras[c].camera.Project(p_C, &uv_half));
+      EXPECT_NEAR(uv_half.x(), (uv_full.x() + 0.5) / 2.0 - 0.5, 1e-9);
+      EXPECT_NEAR(uv_half.y(), (uv_full.y() + 0.5) / 2.0 - 0.5, 1e-9);
+    }
+  }
+  EXPECT_EQ(HalfResolutionSimRig(false).cameras.size(), 1u);
+}
+
 }  // namespace
 }  // namespace longmap::sim

@@ -7,22 +7,6 @@
 
 namespace longmap::vio::testing {
 
-sensors::Rig HalfResolutionSimRig(bool stereo) {
-  sensors::Rig rig = sim::DefaultSimRig(stereo);
-  for (sensors::RigCamera& c : rig.cameras) {
-    std::vector<double> p = c.camera.params();
-    p[0] /= 2.0;
-    p[1] /= 2.0;
-    p[2] = (p[2] + 0.5) / 2.0 - 0.5;
-    p[3] = (p[3] + 0.5) / 2.0 - 0.5;
-    auto half =
-        sensors::Camera::Create(c.camera.type(), c.camera.width() / 2, c.camera.height() / 2, p);
-    EXPECT_TRUE(half.ok()) << half.status().ToString();
-    if (half.ok()) c.camera = *half;
-  }
-  return rig;
-}
-
 RenderedWalk MakeRenderedWalk(const RenderedWalkOptions& options) {
   RenderedWalk out;
   sim::CityOptions city_options;
@@ -44,7 +28,7 @@ RenderedWalk MakeRenderedWalk(const RenderedWalkOptions& options) {
   EXPECT_TRUE(walk.ok()) << walk.status().ToString();
   if (!walk.ok()) return out;
   out.walk = std::make_unique<sim::WalkTrajectory>(std::move(walk).value());
-  out.rig = HalfResolutionSimRig(/*stereo=*/true);
+  out.rig = sim::HalfResolutionSimRig(/*stereo=*/true);
   out.imu = sim::SynthesizeImu(*out.walk, out.rig.imu, RenderedWalk::kT0Ns, sim::ImuSynthOptions{},
                                options.seed);
   out.input.trajectory = out.walk.get();

@@ -43,8 +43,4 @@ struct RenderedWalk {
 // Errors come out as gtest failures; the result is then partly empty.
 RenderedWalk MakeRenderedWalk(const RenderedWalkOptions& options);
 
-// The sim rig at half resolution: f and the principal point halve in the pixel-centre
-// convention, u' = (u + 0.5) / 2 - 0.5; the distortion acts on normalized coordinates and stays.
-sensors::Rig HalfResolutionSimRig(bool stereo);
-
 }  // namespace longmap::vio::testing
